@@ -1,0 +1,32 @@
+# Two commands: `make run` (studies -> results/) and `make test` (pytest).
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: run test bench install clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+
+$(STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+run: $(STAMP)
+	MPLBACKEND=Agg $(PY) studies/paper_forward.py
+	@if [ -f studies/free_vs_optimal.py ]; then MPLBACKEND=Agg $(PY) studies/free_vs_optimal.py; fi
+
+test: $(STAMP)
+	MPLBACKEND=Agg $(PY) -m pytest
+
+bench: $(STAMP)
+	$(PY) -m pip install --quiet -e '.[bench]'
+	$(PY) benchmarks/forward.py
+	@if [ -f benchmarks/ocp.py ]; then $(PY) benchmarks/ocp.py; fi
+
+clean:
+	rm -rf $(VENV) .pytest_cache

@@ -1,0 +1,59 @@
+"""Benchmark: the paper case over 1 s, ours (CasADi/CVODES) versus scipy DOP853.
+
+Both integrate the paper's free-elbow strike (tau_1 = 30 N m, Table 1) over
+[0, 1] s at rtol = atol = 1e-10 with output on 1001 points, in the same
+process, interleaved, best of several repeats. Ours includes the assembly of
+the full trajectory (accelerations, energies, work, kinematics), but not the
+one-off integrator construction, which is cached across calls and printed
+separately. The baseline is scipy's DOP853 with a hand-written numpy RHS.
+
+Run: ``.venv/bin/python benchmarks/forward.py``
+"""
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from reference import paper_rhs  # noqa: E402
+
+from ocp.model import paper_arm  # noqa: E402
+from ocp.simulate import simulate  # noqa: E402
+
+TOL = 1e-10
+REPEATS = 7
+t = np.linspace(0.0, 1.0, 1001)
+chain = paper_arm()
+rhs = paper_rhs()
+
+
+def ours():
+    return simulate(chain, t, [30.0, 0.0], [np.pi / 4, 0.0], convention="segment",
+                    events=(), rtol=TOL, atol=TOL)
+
+
+def baseline():
+    return solve_ivp(rhs, (0.0, 1.0), [np.pi / 4, 0, 0, 0], method="DOP853", t_eval=t,
+                     rtol=TOL, atol=TOL)
+
+
+t0 = time.perf_counter()
+r = ours()
+first = time.perf_counter() - t0
+b = baseline()
+print(f"first call (builds the CVODES integrator): {first * 1e3:.1f} ms")
+print(f"max |q_ours - q_dop853| = {np.abs(r.q - b.y[:2].T).max():.2e} rad")
+best_o, best_b = np.inf, np.inf
+for _ in range(REPEATS):
+    t0 = time.perf_counter()
+    ours()
+    best_o = min(best_o, time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    baseline()
+    best_b = min(best_b, time.perf_counter() - t0)
+print(f"ours (CVODES Adams, full trajectory): {best_o * 1e3:.2f} ms")
+print(f"baseline (scipy DOP853, numpy RHS, {b.nfev} RHS evaluations): {best_b * 1e3:.2f} ms")
+print(f"ratio ours/baseline = {best_o / best_b:.3f}")

@@ -1,0 +1,1 @@
+"""ocp: optimal-control studies of two-segment striking."""

@@ -1,0 +1,270 @@
+"""Lagrange dynamics of the chain, derived by CasADi from T and U.
+
+Only the kinematics, the kinetic energy ``T`` and the potential energy ``U``
+are written by hand. Everything else is obtained by CasADi's algorithmic
+differentiation of ``L = T - U``:
+
+* mass matrix        ``M(q)      = d^2 T / dq' dq'``
+* velocity term      ``c(q, q')  = (d^2 L / dq' dq) q' - dT/dq``
+* gravity term       ``G(q)      = dU/dq``
+* forward dynamics   ``q'' = M^-1 (Q - c - G)``
+* inverse dynamics   ``Q   = M q'' + c + G``
+* Lagrange residual  ``r = d/dt(dL/dq') - dL/dq - Q``, the time derivative
+  taken by the chain rule ``d/dt = q' . d/dq + q'' . d/dq'``.
+
+Every quantity is a :class:`casadi.Function` of ``(q, q', ..., p)`` where
+``p`` is the packed parameter vector of :meth:`ocp.model.Chain.param_vector`,
+so one set of functions serves any chain with the same number of segments;
+they are built once per segment count and cached.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from .model import Chain
+
+__all__ = ["Dynamics", "dynamics_for", "symbolic_dynamics"]
+
+
+@dataclass(frozen=True)
+class SymbolicDynamics:
+    """The CasADi functions of an ``n``-segment chain (parameters symbolic).
+
+    Attributes
+    ----------
+    n : int
+        Number of segments.
+    kinematics : casadi.Function
+        ``(q, qd, p) -> (joints[2 x n+1], cm[2 x n], cm_vel[2 x n],
+        hand[2], hand_vel[2])`` in m and m/s; column ``i`` of ``joints`` is the
+        proximal joint of segment ``i`` and the last column the hand.
+    energy : casadi.Function
+        ``(q, qd, p) -> (T, U)`` in J.
+    mass_matrix : casadi.Function
+        ``(q, p) -> M`` in kg m^2, shape (n, n).
+    bias : casadi.Function
+        ``(q, qd, p) -> (c, G)`` in N m, each shape (n,).
+    forward : casadi.Function
+        ``(q, qd, Q, p) -> qdd`` in rad/s^2.
+    inverse : casadi.Function
+        ``(q, qd, qdd, p) -> Q`` in N m.
+    residual : casadi.Function
+        ``(q, qd, qdd, Q, p) -> r`` in N m, the Lagrange residual.
+    state : casadi.Function
+        ``(q, qd, Q, p) -> (qdd, T, U, joints, cm, cm_vel, hand, hand_vel)``:
+        everything a trajectory record needs, in one evaluation.
+    """
+
+    n: int
+    kinematics: ca.Function
+    energy: ca.Function
+    mass_matrix: ca.Function
+    bias: ca.Function
+    forward: ca.Function
+    inverse: ca.Function
+    residual: ca.Function
+    state: ca.Function
+
+
+def _direction(q):
+    """Unit vector of a segment at absolute angle q, paper convention (-cos, sin)."""
+    return ca.vertcat(-ca.cos(q), ca.sin(q))
+
+
+@lru_cache(maxsize=None)
+def symbolic_dynamics(n: int) -> SymbolicDynamics:
+    """Derive the dynamics of an ``n``-segment chain symbolically (cached).
+
+    Parameters
+    ----------
+    n : int
+        Number of segments, >= 2.
+    """
+    if n < 2:
+        raise ValueError(f"n must be >= 2 segments, got {n}")
+    q = ca.SX.sym("q", n)
+    qd = ca.SX.sym("qd", n)
+    qdd = ca.SX.sym("qdd", n)
+    Q = ca.SX.sym("Q", n)
+    p = ca.SX.sym("p", 4 * n + 1)
+    L, m, c, inertia, g = p[0:n], p[n:2 * n], p[2 * n:3 * n], p[3 * n:4 * n], p[4 * n]
+
+    # -- kinematics (positions by hand, velocities by differentiation) ----
+    joints = [ca.SX.zeros(2, 1)]
+    cms = []
+    for i in range(n):
+        e = _direction(q[i])
+        cms.append(joints[-1] + c[i] * e)
+        joints.append(joints[-1] + L[i] * e)
+    joints_m = ca.horzcat(*joints)
+    cm_m = ca.horzcat(*cms)
+    cm_vel = ca.horzcat(*[ca.jtimes(cm, q, qd) for cm in cms])
+    hand = joints[-1]
+    hand_vel = ca.jtimes(hand, q, qd)
+
+    # -- energies ----------------------------------------------------------
+    T = 0
+    U = 0
+    for i in range(n):
+        v = cm_vel[:, i]
+        T += 0.5 * inertia[i] * qd[i] ** 2 + 0.5 * m[i] * ca.dot(v, v)
+        U += m[i] * g * cms[i][1]
+    Lag = T - U
+
+    # -- Lagrange's equation by differentiation --------------------------
+    dL_dqd = ca.gradient(Lag, qd)
+    dL_dq = ca.gradient(Lag, q)
+    M = ca.jacobian(dL_dqd, qd)
+    M = 0.5 * (M + M.T)  # exact symmetry of the SX graph (it is symmetric already)
+    cvec = ca.jtimes(dL_dqd, q, qd) - ca.gradient(T, q)
+    G = ca.gradient(U, q)
+    ddt_dL_dqd = ca.jtimes(dL_dqd, q, qd) + ca.jtimes(dL_dqd, qd, qdd)
+    residual = ddt_dL_dqd - dL_dq - Q
+    acc = ca.solve(M, Q - cvec - G)
+
+    kin = ca.Function("kinematics", [q, qd, p], [joints_m, cm_m, cm_vel, hand, hand_vel],
+                      ["q", "qd", "p"], ["joints", "cm", "cm_vel", "hand", "hand_vel"])
+    energy = ca.Function("energy", [q, qd, p], [T, U], ["q", "qd", "p"], ["T", "U"])
+    mass = ca.Function("mass_matrix", [q, p], [M], ["q", "p"], ["M"])
+    bias = ca.Function("bias", [q, qd, p], [cvec, G], ["q", "qd", "p"], ["c", "G"])
+    fwd = ca.Function("forward", [q, qd, Q, p], [acc], ["q", "qd", "Q", "p"], ["qdd"])
+    inv = ca.Function("inverse", [q, qd, qdd, p], [M @ qdd + cvec + G],
+                      ["q", "qd", "qdd", "p"], ["Q"])
+    res = ca.Function("residual", [q, qd, qdd, Q, p], [residual],
+                      ["q", "qd", "qdd", "Q", "p"], ["r"])
+    state = ca.Function("state", [q, qd, Q, p],
+                        [acc, T, U, joints_m, cm_m, cm_vel, hand, hand_vel],
+                        ["q", "qd", "Q", "p"],
+                        ["qdd", "T", "U", "joints", "cm", "cm_vel", "hand", "hand_vel"])
+    return SymbolicDynamics(n, kin, energy, mass, bias, fwd, inv, res, state)
+
+
+class Dynamics:
+    """The dynamics of one chain: its CasADi functions with numeric parameters.
+
+    Parameters
+    ----------
+    chain : Chain
+
+    Notes
+    -----
+    Methods accept either one state (``q`` shape (n,)) or a batch of states
+    (``q`` shape (n_t, n)) and always return arrays with a leading time axis
+    for batches, so return shapes depend only on input shapes.
+    """
+
+    def __init__(self, chain: Chain):
+        self.chain = chain
+        self.sym = symbolic_dynamics(chain.n)
+        self.p = chain.param_vector()
+        self._maps: dict = {}
+
+    @property
+    def n(self) -> int:
+        return self.chain.n
+
+    # -- helpers ---------------------------------------------------------
+    def _call(self, fun: ca.Function, *args):
+        """Evaluate ``fun`` on a batch of columns; args are (n_t, k) arrays."""
+        arrs = [np.atleast_2d(np.asarray(a, dtype=float)) for a in args]
+        n_t = max(a.shape[0] for a in arrs)
+        key = (fun.name(), n_t)
+        mapped = self._maps.get(key)
+        if mapped is None:
+            mapped = self._maps[key] = fun.map(n_t)
+        cols = [a.T if a.shape[0] == n_t else np.repeat(a.T, n_t, axis=1) for a in arrs]
+        out = mapped(*cols, np.repeat(self.p[:, None], n_t, axis=1))
+        if not isinstance(out, (list, tuple)):
+            out = [out]
+        return [np.asarray(o) for o in out], n_t
+
+    def _single(self, *args):
+        return all(np.ndim(a) == 1 for a in args)
+
+    def mass_matrix(self, q):
+        """Mass matrix ``M(q)``, kg m^2: shape (n, n), or (n_t, n, n) for a batch."""
+        if np.ndim(q) == 1:
+            return np.asarray(self.sym.mass_matrix(q, self.p))
+        return np.stack([np.asarray(self.sym.mass_matrix(qi, self.p)) for qi in np.asarray(q)])
+
+    def bias(self, q, qd):
+        """Velocity and gravity terms ``(c, G)``, N m, each shaped like ``q``."""
+        (c, G), _ = self._call(self.sym.bias, q, qd)
+        if self._single(q, qd):
+            return c[:, 0], G[:, 0]
+        return c.T, G.T
+
+    def forward(self, q, qd, Q):
+        """Accelerations ``q'' = M^-1 (Q - c - G)``, rad/s^2, shaped like ``q``."""
+        (a,), _ = self._call(self.sym.forward, q, qd, Q)
+        return a[:, 0] if self._single(q, qd, Q) else a.T
+
+    def inverse(self, q, qd, qdd):
+        """Generalised forces ``Q = M q'' + c + G``, N m, shaped like ``q``."""
+        (Q,), _ = self._call(self.sym.inverse, q, qd, qdd)
+        return Q[:, 0] if self._single(q, qd, qdd) else Q.T
+
+    def residual(self, q, qd, qdd, Q):
+        """Lagrange residual ``d/dt(dL/dq') - dL/dq - Q``, N m, shaped like ``q``."""
+        (r,), _ = self._call(self.sym.residual, q, qd, qdd, Q)
+        return r[:, 0] if self._single(q, qd, qdd, Q) else r.T
+
+    def energy(self, q, qd):
+        """Kinetic and potential energy ``(T, U)``, J: floats, or (n_t,) arrays."""
+        (T, U), _ = self._call(self.sym.energy, q, qd)
+        if self._single(q, qd):
+            return float(T[0, 0]), float(U[0, 0])
+        return T[0], U[0]
+
+    def kinematics(self, q, qd):
+        """Positions and velocities for a batch of states.
+
+        Parameters
+        ----------
+        q, qd : ndarray, shape (n_t, n), rad and rad/s
+
+        Returns
+        -------
+        dict of ndarray
+            ``joints`` (n_t, n+1, 2) m, ``cm`` (n_t, n, 2) m, ``cm_vel``
+            (n_t, n, 2) m/s, ``hand`` (n_t, 2) m, ``hand_vel`` (n_t, 2) m/s.
+        """
+        q2 = np.atleast_2d(q)
+        return self.evaluate(q2, np.atleast_2d(qd), np.zeros_like(q2, dtype=float))["kin"]
+
+    def evaluate(self, q, qd, Q):
+        """Accelerations, energies and kinematics of a batch of states in one call.
+
+        Parameters
+        ----------
+        q, qd, Q : ndarray, shape (n_t, n), rad, rad/s, N m
+
+        Returns
+        -------
+        dict
+            ``qdd`` (n_t, n) rad/s^2, ``T`` and ``U`` (n_t,) J, and ``kin`` as
+            returned by :meth:`kinematics`.
+        """
+        q2 = np.atleast_2d(q)
+        n_t, n = q2.shape[0], self.n
+        out, _ = self._call(self.sym.state, q2, np.atleast_2d(qd), np.atleast_2d(Q))
+        qdd, T, U, joints, cm, cmv, hand, handv = out
+        kin = {
+            "joints": joints.reshape(2, n_t, n + 1, order="C").transpose(1, 2, 0),
+            "cm": cm.reshape(2, n_t, n, order="C").transpose(1, 2, 0),
+            "cm_vel": cmv.reshape(2, n_t, n, order="C").transpose(1, 2, 0),
+            "hand": hand.T,
+            "hand_vel": handv.T,
+        }
+        return {"qdd": qdd.T, "T": T[0], "U": U[0], "kin": kin}
+
+
+@lru_cache(maxsize=32)
+def dynamics_for(chain: Chain) -> Dynamics:
+    """The (cached) :class:`Dynamics` of a chain."""
+    return Dynamics(chain)

@@ -1,0 +1,129 @@
+"""The trajectory record shared by simulation and optimisation results."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from .actuation import joint_matrix, torque_names
+from .dynamics import dynamics_for
+from .model import Chain
+
+__all__ = ["Trajectory", "CONTRACT_COLUMNS"]
+
+#: Columns of the output contract (two-segment arm), in order.
+CONTRACT_COLUMNS = [
+    "t", "alpha", "beta", "alpha_dot", "beta_dot", "alpha_ddot", "beta_ddot",
+    "joint_angle_deg", "cm_speed", "hand_speed", "tau_s", "tau_e",
+    "kinetic", "potential", "work",
+]
+
+
+@dataclass
+class Trajectory:
+    """States, torques and energies of the chain on a time grid.
+
+    Attributes
+    ----------
+    chain : Chain
+    t : ndarray, shape (n_t,), s
+    q, qd, qdd : ndarray, shape (n_t, n), rad, rad/s, rad/s^2
+        Absolute segment angles and their derivatives.
+    tau : ndarray, shape (n_t, n), N m
+        Joint torques (shoulder, elbow, ...), whatever the input convention.
+    Q : ndarray, shape (n_t, n), N m
+        Generalised forces (the paper's segment moments).
+    kinetic, potential : ndarray, shape (n_t,), J
+    work : ndarray, shape (n_t,), J
+        Work of the applied moments since ``t[0]``, ``int Q . q' dt``.
+    convention : str
+        The convention the torques were specified in (``"joint"`` or ``"segment"``).
+    """
+
+    chain: Chain
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    tau: np.ndarray
+    Q: np.ndarray
+    kinetic: np.ndarray
+    potential: np.ndarray
+    work: np.ndarray
+    convention: str = "joint"
+    kin: dict = field(default_factory=dict, repr=False)
+
+    @classmethod
+    def from_states(cls, chain: Chain, t, q, qd, tau_joint, work=None,
+                    convention: str = "joint") -> "Trajectory":
+        """Complete a trajectory from states and joint torques.
+
+        Accelerations come from the forward dynamics, energies from the
+        energy function. ``work`` defaults to the cumulative trapezoidal
+        integral of the power ``Q . q'`` (pass an exact one when known).
+        """
+        dyn = dynamics_for(chain)
+        t = np.asarray(t, dtype=float)
+        q, qd = np.atleast_2d(q).astype(float), np.atleast_2d(qd).astype(float)
+        tau = np.atleast_2d(tau_joint).astype(float)
+        Q = tau @ joint_matrix(chain.n).T
+        ev = dyn.evaluate(q, qd, Q)
+        qdd, T, U = ev["qdd"], ev["T"], ev["U"]
+        if work is None:
+            power = np.sum(Q * qd, axis=1)
+            work = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t))])
+        return cls(chain, t, q, qd, qdd, tau, Q, np.asarray(T), np.asarray(U),
+                   np.asarray(work, dtype=float), convention, ev["kin"])
+
+    # -- derived quantities ---------------------------------------------
+    @property
+    def relative_angle(self) -> np.ndarray:
+        """``q_{n-1} - q_n`` (alpha - beta for the arm), rad; 0 when straight."""
+        return self.q[:, -2] - self.q[:, -1]
+
+    @property
+    def joint_angle_deg(self) -> np.ndarray:
+        """Distal joint (elbow) angle ``180 - degrees(alpha - beta)``, deg; 180 = straight."""
+        return 180.0 - np.degrees(self.relative_angle)
+
+    @property
+    def cm_speed(self) -> np.ndarray:
+        """Speed of the distal segment's CM, m/s (the paper's Fig. 3b)."""
+        return np.linalg.norm(self.kin["cm_vel"][:, -1, :], axis=1)
+
+    @property
+    def hand_speed(self) -> np.ndarray:
+        """Speed of the distal endpoint (hand), m/s."""
+        return np.linalg.norm(self.kin["hand_vel"], axis=1)
+
+    @property
+    def energy(self) -> np.ndarray:
+        """Total mechanical energy ``T + U``, J."""
+        return self.kinetic + self.potential
+
+    @property
+    def work_energy_residual(self) -> np.ndarray:
+        """``E(t) - E(0) - W(t)``, J: zero for an exact solution."""
+        return self.energy - self.energy[0] - self.work
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """The trajectory as a frame with the contract's columns (SI units, rad)."""
+        names = list(self.chain.coordinate_names)
+        cols = {"t": self.t}
+        for i, nm in enumerate(names):
+            cols[nm] = self.q[:, i]
+        for i, nm in enumerate(names):
+            cols[f"{nm}_dot"] = self.qd[:, i]
+        for i, nm in enumerate(names):
+            cols[f"{nm}_ddot"] = self.qdd[:, i]
+        cols["joint_angle_deg"] = self.joint_angle_deg
+        cols["cm_speed"] = self.cm_speed
+        cols["hand_speed"] = self.hand_speed
+        for i, nm in enumerate(torque_names(self.chain.n)):
+            cols[nm] = self.tau[:, i]
+        cols["kinetic"] = self.kinetic
+        cols["potential"] = self.potential
+        cols["work"] = self.work
+        return pd.DataFrame(cols)

@@ -1,0 +1,169 @@
+"""The forward-dynamics path: accuracy, invariants, events and inputs."""
+
+import casadi as ca
+import numpy as np
+import pytest
+from reference import paper_rhs
+from scipy.integrate import solve_ivp
+
+from ocp.actuation import to_generalised, to_joint
+from ocp.dynamics import Dynamics
+from ocp.inputs import Piecewise
+from ocp.model import Chain, paper_arm
+from ocp.simulate import simulate
+
+Q0 = [np.pi / 4, 0.0]
+T1 = np.linspace(0.0, 1.0, 1001)
+
+
+@pytest.fixture(scope="module")
+def paper_run():
+    return simulate(paper_arm(), T1, [30.0, 0.0], Q0, convention="segment",
+                    events=("straight", "joint_extremum"), rtol=1e-11, atol=1e-11)
+
+
+@pytest.fixture(scope="module")
+def scipy_run():
+    def straight(t, y):
+        return y[0] - y[1]
+
+    return solve_ivp(paper_rhs(), (0, 1), [np.pi / 4, 0, 0, 0], method="DOP853", t_eval=T1,
+                     rtol=1e-13, atol=1e-13, events=straight, dense_output=True)
+
+
+def test_paper_case_matches_independent_integrator(paper_run, scipy_run):
+    """Trajectory agrees with scipy's DOP853 on a hand-written RHS to 1e-6 rad over [0, 1] s.
+
+    Both integrate at rtol <= 1e-11; the acceptance bound 1e-6 rad leaves the
+    measured difference (~1e-8) two orders of margin for chaotic-ish growth.
+    """
+    y = scipy_run.y
+    assert np.abs(paper_run.q - y[:2].T).max() < 1e-6
+    assert np.abs(paper_run.qd - y[2:].T).max() < 1e-5 * np.abs(y[2:]).max()
+
+
+def test_first_straight_instant(paper_run, scipy_run):
+    """First alpha = beta instant agrees with scipy's event root to 1e-6 s and is a true root.
+
+    At the located time, |alpha - beta| < 1e-9 rad: Newton stops at 1e-12 s and
+    |alpha' - beta'| ~ 20 rad/s, so the root is met far below 1e-9.
+    """
+    t_star = paper_run.first("straight")
+    assert abs(t_star - scipy_run.t_events[0][0]) < 1e-6
+    a, b = paper_run.state_at(t_star)[:2]
+    assert abs(a - b) < 1e-9
+    assert 0.3 < t_star < 0.4  # read off the paper's Fig. 3a (intersection near 0.35 s)
+
+
+def test_work_energy_balance(paper_run):
+    """E(t) - E(0) equals the work of the applied moments.
+
+    Tolerance 1e-7 relative to the largest work (~440 J) at rtol = 1e-11: the
+    integration error accumulated over ~1e4 steps.
+    """
+    W = paper_run.work
+    assert np.abs(paper_run.work_energy_residual).max() < 1e-7 * np.abs(W).max()
+    # the work itself: 30 N m times the proximal rotation, computed independently
+    np.testing.assert_allclose(W, 30.0 * (paper_run.q[:, 0] - Q0[0]), rtol=1e-9, atol=1e-9)
+
+
+def test_energy_conserved_without_torque():
+    """Zero torque: relative energy drift below 1e-8 over 2 s at rtol = atol = 1e-12."""
+    t = np.linspace(0, 2, 401)
+    r = simulate(paper_arm(), t, [0.0, 0.0], [0.3, -1.0], [2.0, -3.0], events=(),
+                 rtol=1e-12, atol=1e-12)
+    E = r.energy
+    drift = np.abs(E - E[0]).max() / (np.abs(r.kinetic).max() + np.abs(r.potential).max())
+    assert drift < 1e-8
+
+
+def test_three_segment_energy_and_residual():
+    """A three-segment chain conserves energy and satisfies Lagrange's equation along its path.
+
+    The residual is evaluated with q'' from central differences of the integrated q'
+    (not from the forward dynamics), so it checks the integration, not an identity.
+    Central differences have error h^2/6 q''''; halving h must divide the residual by
+    about 4 (measured order within 2 +- 0.3).
+    """
+    ch = Chain.from_arrays([0.3, 0.3, 0.2], [2.0, 1.2, 0.5], [0.02, 0.01, 0.003], g=9.81)
+    dyn = Dynamics(ch)
+    errs = []
+    for h in (2e-3, 1e-3):
+        t = np.arange(0, 0.5 + h / 2, h)
+        r = simulate(ch, t, [5.0, 2.0, 0.5], [0.5, 0.0, -0.3], events=(), rtol=1e-12,
+                     atol=1e-12)
+        qdd_fd = (r.qd[2:] - r.qd[:-2]) / (2 * h)
+        res = dyn.residual(r.q[1:-1], r.qd[1:-1], qdd_fd, r.Q[1:-1])
+        errs.append(np.abs(res).max())
+        assert np.abs(r.work_energy_residual).max() < 1e-8 * (1 + np.abs(r.work).max())
+    order = np.log2(errs[0] / errs[1])
+    assert 1.7 < order < 2.3, (errs, order)
+
+
+def test_conventions_agree_when_elbow_free():
+    """Joint torques (30, 0) and segment moments (30, 0) are the same strike (to 1e-12)."""
+    t = np.linspace(0, 0.4, 41)
+    a = simulate(paper_arm(), t, [30.0, 0.0], Q0, convention="joint", events=())
+    b = simulate(paper_arm(), t, [30.0, 0.0], Q0, convention="segment", events=())
+    np.testing.assert_allclose(a.q, b.q, atol=1e-12)
+    tau = np.array([[12.0, -4.0], [3.0, 5.0]])
+    np.testing.assert_allclose(to_joint(to_generalised(tau, "joint"), "segment"), tau)
+    np.testing.assert_allclose(to_generalised([30.0, 5.0], "joint"), [25.0, 5.0])
+
+
+def test_elbow_torque_mapping_in_simulation():
+    """Joint torques (tau_s, tau_e) simulate as segment moments (tau_s - tau_e, tau_e)."""
+    t = np.linspace(0, 0.3, 31)
+    a = simulate(paper_arm(), t, [20.0, 8.0], Q0, convention="joint", events=())
+    b = simulate(paper_arm(), t, [12.0, 8.0], Q0, convention="segment", events=())
+    np.testing.assert_allclose(a.q, b.q, atol=1e-11)
+    np.testing.assert_allclose(b.tau[0], [20.0, 8.0])
+
+
+def test_input_kinds_agree():
+    """Sampled and time-function inputs reproduce a reference built another way.
+
+    Piecewise constant: equals two constant-torque runs chained at the switch.
+    Piecewise linear: equals the same profile as a CasADi time function (continuous, so
+    CVODES resolves it). Tolerance 1e-8 rad: a few integrator tolerances (rtol 1e-10).
+    """
+    ch = paper_arm()
+    knots = np.array([0.0, 0.123, 0.5])
+    pw = simulate(ch, [0.0, 0.123, 0.5], Piecewise(knots, [[30, 0], [-30, 0]]), Q0, events=())
+    first = simulate(ch, [0.0, 0.123], [30, 0], Q0, events=())
+    second = simulate(ch, [0.123, 0.5], [-30, 0], first.q[-1], first.qd[-1], events=())
+    np.testing.assert_allclose(pw.q[-1], second.q[-1], atol=1e-8)
+    np.testing.assert_allclose(pw.tau[:, 0], [30, -30, -30])
+    t = np.linspace(0, 0.5, 51)
+    lin = simulate(ch, t, Piecewise(knots, [[0, 0], [10, 5], [30, 0]], "linear"), Q0,
+                   events=())
+    f = lambda s: [ca.if_else(s < 0.123, s / 0.123 * 10, 10 + (s - 0.123) / 0.377 * 20),  # noqa: E731
+                   ca.if_else(s < 0.123, s / 0.123 * 5, 5 - (s - 0.123) / 0.377 * 5)]
+    fn = simulate(ch, t, f, Q0, events=())
+    np.testing.assert_allclose(lin.q, fn.q, atol=1e-8)
+    np.testing.assert_allclose(lin.tau[-1], [30, 0], atol=1e-12)
+
+
+def test_dataframe_columns(paper_run):
+    from ocp.trajectory import CONTRACT_COLUMNS
+
+    df = paper_run.to_dataframe()
+    assert list(df.columns) == CONTRACT_COLUMNS
+    assert len(df) == 1001
+    assert df["joint_angle_deg"].iloc[0] == pytest.approx(180 - 45)
+
+
+def test_simulate_rejects_bad_input():
+    ch = paper_arm()
+    with pytest.raises(ValueError, match="strictly increasing"):
+        simulate(ch, [0, 0.5, 0.5], [30, 0], Q0)
+    with pytest.raises(ValueError, match="torque: expected 2 values"):
+        simulate(ch, T1, [30, 0, 1], Q0)
+    with pytest.raises(ValueError, match="q0: expected 2"):
+        simulate(ch, T1, [30, 0], [0.1])
+    with pytest.raises(ValueError, match="convention must be one of"):
+        simulate(ch, T1, [30, 0], Q0, convention="joints")
+    with pytest.raises(ValueError, match="unknown event 'straigth'"):
+        simulate(ch, T1, [30, 0], Q0, events=("straigth",))
+    with pytest.raises(TypeError):
+        simulate(ch, T1, [30, 0], Q0, rtoll=1e-6)
