@@ -24,16 +24,26 @@ from .trajectory import Trajectory
 
 __all__ = ["simulate", "SimulationResult", "EVENTS", "ode_function"]
 
-#: Built-in events: name -> (function of (q, qd, qdd) giving a scalar, direction).
+def _cm_speed_rate(q, qd, qdd, p):
+    """d/dt (|v|^2 / 2) of the distal CM: zero at a local extremum of its speed."""
+    n = q.numel()
+    v = symbolic_dynamics(n).kinematics(q, qd, p)[2][:, -1]
+    acc = ca.jtimes(v, q, qd) + ca.jtimes(v, qd, qdd)
+    return ca.dot(v, acc)
+
+
+#: Built-in events: name -> (function of (q, qd, qdd, p) giving a scalar, direction).
 #: direction +1 counts upward crossings only, -1 downward, 0 both.
 EVENTS = {
     # arm straight: alpha - beta = 0 (last two segments for longer chains)
-    "straight": (lambda q, qd, qdd: q[-2] - q[-1], 0),
+    "straight": (lambda q, qd, qdd, p: q[-2] - q[-1], 0),
     # extremum of the joint angle: alpha_dot - beta_dot = 0
-    "joint_extremum": (lambda q, qd, qdd: qd[-2] - qd[-1], 0),
+    "joint_extremum": (lambda q, qd, qdd, p: qd[-2] - qd[-1], 0),
+    # local maximum of the distal CM speed
+    "cm_speed_peak": (_cm_speed_rate, -1),
 }
 for _i in range(8):  # peaks of each segment's angular velocity: qdd_i crosses 0 downward
-    EVENTS[f"q{_i + 1}_dot_peak"] = ((lambda i: lambda q, qd, qdd: qdd[i])(_i), -1)
+    EVENTS[f"q{_i + 1}_dot_peak"] = ((lambda i: lambda q, qd, qdd, p: qdd[i])(_i), -1)
 
 _EVENT_TOL = 1e-12  # s, Newton stopping tolerance on the event time
 
@@ -126,7 +136,7 @@ def _event_function(n, convention, name, time_function=None):
            else u[:n] + u[n:] * t)
     xdot = _xdot(n, convention, x, tau, p)
     q, qd, qdd = x[:n], x[n:2 * n], xdot[n:2 * n]
-    g = g_of(q, qd, qdd)
+    g = g_of(q, qd, qdd, p)
     gdot = ca.jtimes(g, x, xdot) + ca.jacobian(g, t)
     return ca.Function(f"event_{name}", [x, u, t, p], [g, gdot])
 

@@ -1,0 +1,242 @@
+"""Figures. Each function takes results and returns a matplotlib Figure."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .trajectory import Trajectory  # noqa: E402
+
+__all__ = ["stick_figure", "paper_fig3", "joint_angle_long", "overlay_histories",
+           "speed_bars", "interaction_figure", "stick_figures_side_by_side"]
+
+
+def _mark(ax, times, first_label="first straight arm"):
+    for i, ts in enumerate(times):
+        if i == 0:
+            ax.axvline(ts, color="crimson", lw=1.4, label=first_label)
+        else:
+            ax.axvline(ts, color="crimson", lw=0.6, ls=":", alpha=0.7)
+
+
+def _draw_sticks(ax, traj: Trajectory, t_end, n_frames, highlight, title):
+    sel = traj.t <= t_end + 1e-12
+    idx = np.linspace(0, np.count_nonzero(sel) - 1, n_frames).round().astype(int)
+    joints = traj.kin["joints"]
+    cmap = plt.get_cmap("viridis")
+    for j, k in enumerate(idx):
+        xy = joints[k]
+        ax.plot(xy[:, 0], xy[:, 1], "-", color=cmap(j / max(n_frames - 1, 1)), lw=1.0,
+                alpha=0.85)
+    ax.plot(joints[sel][:, -1, 0], joints[sel][:, -1, 1], "-", color="0.6", lw=0.8,
+            label="hand path")
+    if highlight is not None:
+        k = int(np.argmin(np.abs(traj.t - highlight[0])))
+        xy = highlight[1] if highlight[1] is not None else joints[k]
+        ax.plot(xy[:, 0], xy[:, 1], "-o", color="crimson", lw=2.5, ms=4,
+                label=f"straight arm, t = {highlight[0]:.4f} s")
+    ax.plot(0, 0, "ks", ms=6)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)  [paper convention: x = -(L1 cos a + ...)]")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, t_end))
+    plt.colorbar(sm, ax=ax, label="t (s)", shrink=0.8)
+    ax.legend(loc="best", fontsize=8)
+
+
+def stick_figure(traj: Trajectory, t_end: float, straight=None, n_frames: int = 25,
+                 title: str = "Fig. 2: trajectory of the two-linked motion"):
+    """Stick-figure sequence (shoulder at the origin) up to ``t_end`` (s).
+
+    ``straight`` is ``(t, joints)`` of the straight-arm instant to highlight,
+    with ``joints`` shape (n + 1, 2) in m (or None to take the nearest sample).
+    """
+    fig, ax = plt.subplots(figsize=(7, 6))
+    _draw_sticks(ax, traj, t_end, n_frames, straight, title)
+    fig.tight_layout()
+    return fig
+
+
+def paper_fig3(traj: Trajectory, straight_times, title_suffix: str = ""):
+    """The paper's Fig. 3: (a) segment angles, (b) distal CM speed, (c) segment
+    angular velocities, (d) joint angle; straight-arm instants marked."""
+    fig, axs = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
+    names = traj.chain.coordinate_names
+    labels = {"alpha": "alpha (proximal)", "beta": "beta (distal)"}
+    ax = axs[0, 0]
+    for i, nm in enumerate(names):
+        ax.plot(traj.t, traj.q[:, i], label=labels.get(nm, nm))
+    ax.set_ylabel("segment angle (rad)")
+    ax.set_title("(a) segment angles from the horizontal")
+    ax = axs[0, 1]
+    ax.plot(traj.t, traj.cm_speed, color="k", label="distal CM")
+    ax.plot(traj.t, traj.hand_speed, color="0.6", lw=0.8, label="hand (endpoint)")
+    ax.set_ylabel("speed (m/s)")
+    ax.set_title("(b) velocity of the CM of the distal segment")
+    ax = axs[1, 0]
+    for i, nm in enumerate(names):
+        ax.plot(traj.t, traj.qd[:, i], label=labels.get(nm, nm))
+    ax.set_ylabel("angular velocity (rad/s)")
+    ax.set_title("(c) segment angular velocities")
+    ax = axs[1, 1]
+    ax.plot(traj.t, traj.joint_angle_deg, color="tab:purple", label="elbow")
+    ax.axhline(180, color="0.5", lw=0.8, ls="--", label="straight (180 deg)")
+    ax.set_ylabel("joint angle (deg)")
+    ax.set_title("(d) joint angle, 180 - (alpha - beta)")
+    for ax in axs.flat:
+        _mark(ax, straight_times)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    for ax in axs[1]:
+        ax.set_xlabel("t (s)")
+    fig.suptitle("Fig. 3: free elbow, constant 30 N m on the proximal segment" + title_suffix)
+    fig.tight_layout()
+    return fig
+
+
+def joint_angle_long(traj: Trajectory, extrema, title: str):
+    """The paper's Fig. 4: joint angle over an extended run with successive extrema.
+
+    ``extrema`` is a frame with ``t`` (s) and ``joint_angle_deg`` (deg).
+    """
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(10, 7), gridspec_kw={"height_ratios": [2, 1]})
+    ax.plot(traj.t, traj.joint_angle_deg, color="tab:purple", lw=0.9, label="joint angle")
+    ax.plot(extrema["t"], extrema["joint_angle_deg"], "o", ms=3, color="k",
+            label="successive extrema")
+    ax.axhline(180, color="0.5", ls="--", lw=0.8, label="straight (180 deg)")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("joint angle (deg)")
+    ax.set_title(title)
+    ax.legend(fontsize=8, loc="upper right")
+    ax.grid(alpha=0.3)
+    amp = np.abs(extrema["joint_angle_deg"] - 180)
+    above = extrema["joint_angle_deg"] > 180
+    ax2.semilogy(extrema["t"][above], amp[above], "^", ms=3, label="extension beyond straight")
+    ax2.semilogy(extrema["t"][~above], amp[~above], "v", ms=3, label="flexion")
+    ax2.set_xlabel("t (s)")
+    ax2.set_ylabel("|angle - 180| at extrema (deg)")
+    ax2.grid(alpha=0.3, which="both")
+    ax2.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def overlay_histories(trajs: dict, reference: str, title: str):
+    """Time histories of several strikes: angles, angular velocities, joint angle,
+    joint torques and distal CM speed; ``reference`` drawn in black."""
+    fig, axs = plt.subplots(3, 2, figsize=(12, 10), sharex=True)
+    panels = [
+        (axs[0, 0], lambda tr: tr.q[:, 0], "alpha (rad)", "upper-arm angle"),
+        (axs[0, 1], lambda tr: tr.q[:, 1], "beta (rad)", "forearm angle"),
+        (axs[1, 0], lambda tr: tr.qd[:, 0], "alpha' (rad/s)", "upper-arm angular velocity"),
+        (axs[1, 1], lambda tr: tr.qd[:, 1], "beta' (rad/s)", "forearm angular velocity"),
+        (axs[2, 0], lambda tr: tr.joint_angle_deg, "joint angle (deg)", "elbow angle (180 = straight)"),
+        (axs[2, 1], lambda tr: tr.cm_speed, "speed (m/s)", "distal CM speed"),
+    ]
+    for ax, f, ylab, ttl in panels:
+        for name, tr in trajs.items():
+            kw = dict(color="k", lw=2.0) if name == reference else dict(lw=1.1)
+            ax.plot(tr.t, f(tr), label=name, **kw)
+        ax.set_ylabel(ylab)
+        ax.set_title(ttl)
+        ax.grid(alpha=0.3)
+    axs[2, 0].axhline(180, color="0.5", ls="--", lw=0.8)
+    for ax in axs[2]:
+        ax.set_xlabel("t (s)")
+    axs[0, 0].legend(fontsize=7, loc="best")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def torque_histories(trajs: dict, reference: str, title: str):
+    """Joint torques (shoulder, elbow) of several strikes, N m."""
+    fig, axs = plt.subplots(1, 2, figsize=(12, 4), sharex=True)
+    for name, tr in trajs.items():
+        kw = dict(color="k", lw=2.0) if name == reference else dict(lw=1.1)
+        axs[0].step(tr.t, tr.tau[:, 0], where="post", label=name, **kw)
+        axs[1].step(tr.t, tr.tau[:, 1], where="post", label=name, **kw)
+    axs[0].set_ylabel("shoulder torque tau_s (N m)")
+    axs[1].set_ylabel("elbow torque tau_e (N m)")
+    for ax in axs:
+        ax.set_xlabel("t (s)")
+        ax.grid(alpha=0.3)
+    axs[0].legend(fontsize=7)
+    fig.suptitle(title + " (joint-torque convention)")
+    fig.tight_layout()
+    return fig
+
+
+def stick_figures_side_by_side(trajs: dict, n_frames: int = 15):
+    """One stick-figure sequence per strike, side by side, equal axes."""
+    k = len(trajs)
+    cols = min(k, 4)
+    rows = int(np.ceil(k / cols))
+    fig, axs = plt.subplots(rows, cols, figsize=(4.2 * cols, 4.0 * rows), squeeze=False)
+    for ax, (name, tr) in zip(axs.flat, trajs.items()):
+        idx = np.linspace(0, len(tr.t) - 1, n_frames).round().astype(int)
+        cmap = plt.get_cmap("viridis")
+        for j, i in enumerate(idx):
+            xy = tr.kin["joints"][i]
+            ax.plot(xy[:, 0], xy[:, 1], "-", color=cmap(j / (n_frames - 1)), lw=1.0)
+        xy = tr.kin["joints"][-1]
+        ax.plot(xy[:, 0], xy[:, 1], "-o", color="crimson", lw=2.2, ms=3, label="at strike")
+        ax.plot(tr.kin["hand"][:, 0], tr.kin["hand"][:, 1], color="0.6", lw=0.8)
+        ax.plot(0, 0, "ks")
+        ax.set_aspect("equal")
+        ax.set_xlim(-2.2, 2.2)
+        ax.set_ylim(-2.2, 2.2)
+        ax.set_title(f"{name}\n{tr.cm_speed[-1]:.2f} m/s at t = {tr.t[-1]:.3f} s", fontsize=9)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.grid(alpha=0.3)
+    for ax in list(axs.flat)[k:]:
+        ax.axis("off")
+    fig.tight_layout()
+    return fig
+
+
+def speed_bars(names, speeds, free_speed, title: str):
+    """Bar chart of the distal CM speed at strike with the gain over the free strike (%)."""
+    fig, ax = plt.subplots(figsize=(max(8, 0.7 * len(names)), 4.8))
+    x = np.arange(len(names))
+    bars = ax.bar(x, speeds, color=["k" if s == free_speed else "tab:blue" for s in speeds])
+    for b, s in zip(bars, speeds):
+        ax.text(b.get_x() + b.get_width() / 2, s, f"{100 * (s / free_speed - 1):+.0f}%",
+                ha="center", va="bottom", fontsize=8)
+    ax.axhline(free_speed, color="k", lw=0.8, ls="--", label="free strike")
+    ax.set_xticks(x, names, rotation=40, ha="right", fontsize=8)
+    ax.set_ylabel("distal CM speed at strike (m/s)")
+    ax.set_title(title)
+    ax.legend()
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def interaction_figure(frames: dict, title: str):
+    """Induced-acceleration decomposition (applied, motion-dependent, gravity, total)
+    for each segment of each strike in ``frames`` (name -> DataFrame)."""
+    k = len(frames)
+    fig, axs = plt.subplots(k, 2, figsize=(12, 3.6 * k), squeeze=False)
+    for r, (name, df) in enumerate(frames.items()):
+        for c, seg in enumerate(("alpha", "beta")):
+            ax = axs[r, c]
+            for part, style in (("applied", "-"), ("motion", "-"), ("gravity", "-"),
+                                ("total", "k--")):
+                ax.plot(df["t"], df[f"{seg}_ddot_{part}"], style, lw=1.2,
+                        label={"motion": "motion-dependent"}.get(part, part))
+            ax.axhline(0, color="0.5", lw=0.6)
+            ax.set_title(f"{name}: {seg}'' contributions")
+            ax.set_ylabel("angular acceleration (rad/s^2)")
+            ax.set_xlabel("t (s)")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
