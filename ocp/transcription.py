@@ -1,0 +1,397 @@
+"""Direct collocation: transcribe an implicit-dynamics OCP into one parametric NLP.
+
+The problem is given as CasADi functions (see :class:`OCPFunctions`); the NLP
+is built once, for a mesh of ``N`` intervals and a collocation scheme, with
+
+* decision variables ``w``: mesh states ``X`` (nx, N+1), collocation states
+  ``XC`` (nx, N d), controls ``U`` (nu, N) piecewise constant or (nu, N+1)
+  piecewise linear, and the horizon ``T``;
+* parameters ``P``: initial state, model parameters, terminal target and the
+  objective weights;
+* everything else (control bounds, horizon bounds -- equal for a fixed final
+  time --, path-constraint and terminal-constraint bounds) is a bound passed
+  at solve time.
+
+So torque limits, horizon, initial state, segment parameters, objective and
+which constraints are active change between solves without rebuilding.
+:class:`Layout` is the one place that packs and unpacks ``w`` and ``g``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, fields
+
+import casadi as ca
+import numpy as np
+
+from .collocation import scheme
+
+__all__ = ["OCPFunctions", "Layout", "DirectCollocation", "SolverSettings", "NLPSolution"]
+
+
+@dataclass(frozen=True)
+class OCPFunctions:
+    """The continuous problem as CasADi functions.
+
+    Attributes
+    ----------
+    residual : casadi.Function
+        ``(x, xdot, u, p) -> r`` (nx): implicit dynamics, ``r = 0`` on a solution.
+    terminal_cost : casadi.Function
+        ``(xN, p) -> c`` (n_cost): terminal cost terms, weighted by parameters.
+    path : casadi.Function or None
+        ``(x, p) -> g`` (n_path): path constraints, bounded at solve time.
+    terminal : casadi.Function or None
+        ``(xN, p, target) -> g`` (n_term): terminal constraints.
+    n_target : int
+        Size of the terminal target parameter.
+    """
+
+    residual: ca.Function
+    terminal_cost: ca.Function
+    path: ca.Function | None = None
+    terminal: ca.Function | None = None
+    n_target: int = 0
+
+    @property
+    def nx(self) -> int:
+        return self.residual.size1_in(0)
+
+    @property
+    def nu(self) -> int:
+        return self.residual.size1_in(2)
+
+    @property
+    def np(self) -> int:
+        return self.residual.size1_in(3)
+
+    @property
+    def n_cost(self) -> int:
+        return self.terminal_cost.size1_out(0)
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """IPOPT settings (exact Hessian). Unknown names raise a TypeError.
+
+    Attributes
+    ----------
+    max_iter : int
+    tol : float
+        IPOPT's convergence tolerance.
+    acceptable_tol : float
+    print_level : int
+        0 (silent) to 12.
+    mu_strategy : {"adaptive", "monotone"}
+    linear_solver : str
+        IPOPT linear solver (``"mumps"`` ships with CasADi).
+    """
+
+    max_iter: int = 500
+    tol: float = 1e-8
+    acceptable_tol: float = 1e-6
+    print_level: int = 0
+    mu_strategy: str = "adaptive"
+    linear_solver: str = "mumps"
+
+    @classmethod
+    def from_options(cls, options: dict | None) -> "SolverSettings":
+        """Build from a dict; unknown names raise ``TypeError`` listing the valid ones."""
+        options = dict(options or {})
+        valid = {f.name for f in fields(cls)}
+        unknown = sorted(set(options) - valid)
+        if unknown:
+            raise TypeError(f"unrecognized solver option(s) {unknown}; valid: {sorted(valid)}")
+        return cls(**options)
+
+    def to_casadi(self) -> dict:
+        return {
+            "print_time": False,
+            "ipopt.print_level": self.print_level,
+            "ipopt.sb": "yes",
+            "ipopt.max_iter": self.max_iter,
+            "ipopt.tol": self.tol,
+            "ipopt.acceptable_tol": self.acceptable_tol,
+            "ipopt.mu_strategy": self.mu_strategy,
+            "ipopt.linear_solver": self.linear_solver,
+            "ipopt.hessian_approximation": "exact",
+        }
+
+    def to_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+class Layout:
+    """Named blocks of a flat vector: the one place that packs and unpacks it.
+
+    Parameters
+    ----------
+    blocks : list of (name, shape)
+        Blocks in order; each stored column-major (CasADi's order).
+    """
+
+    def __init__(self, blocks):
+        self.shapes, self.slices = {}, {}
+        k = 0
+        for name, shape in blocks:
+            size = int(np.prod(shape))
+            self.shapes[name], self.slices[name] = tuple(shape), slice(k, k + size)
+            k += size
+        self.size = k
+
+    def unpack(self, w, name):
+        """Block ``name`` of ``w`` (numpy or CasADi) in its shape."""
+        v = w[self.slices[name]]
+        shape = self.shapes[name]
+        if isinstance(v, (ca.SX, ca.MX, ca.DM)):
+            return ca.reshape(v, *shape) if len(shape) == 2 else v
+        return np.asarray(v).reshape(shape, order="F")
+
+    def pack(self, values: dict, fill: float = 0.0) -> np.ndarray:
+        """Flat vector from ``{name: array}``; missing blocks take ``fill``."""
+        w = np.full(self.size, fill, dtype=float)
+        for name, v in values.items():
+            w[self.slices[name]] = np.broadcast_to(np.asarray(v, float),
+                                                   self.shapes[name]).ravel(order="F")
+        return w
+
+
+@dataclass
+class NLPSolution:
+    """Raw NLP result: unpacked primal blocks plus IPOPT's verdict."""
+
+    success: bool
+    status: str
+    iterations: int
+    solve_time: float
+    objective: float
+    X: np.ndarray
+    XC: np.ndarray
+    U: np.ndarray
+    T: float
+    w: np.ndarray = field(repr=False)
+    lam_g: np.ndarray = field(repr=False)
+
+
+class DirectCollocation:
+    """A parametric collocation NLP, built once and solved many times.
+
+    Parameters
+    ----------
+    funcs : OCPFunctions
+    N : int
+        Number of mesh intervals (uniform).
+    roots : {"radau", "legendre"}
+    degree : int
+    control : {"constant", "linear"}
+        Controls piecewise constant per interval, or piecewise linear.
+    solver : SolverSettings
+    free_time : bool
+        The horizon ``T`` is a decision variable (bounded at solve time) when True;
+        otherwise it is a parameter (a smaller, cheaper NLP for fixed final time).
+
+    Notes
+    -----
+    With Radau roots the last collocation point is the interval's end, so the
+    continuity condition is imposed by sharing that variable with the next mesh
+    state (``XC`` then holds only the ``d - 1`` interior points per interval).
+    """
+
+    def __init__(self, funcs: OCPFunctions, N: int = 50, roots: str = "radau", degree: int = 3,
+                 control: str = "constant", solver: SolverSettings | None = None,
+                 free_time: bool = False):
+        if not (isinstance(N, (int, np.integer)) and N >= 1):
+            raise ValueError(f"N must be a positive integer number of intervals, got {N!r}")
+        if control not in ("constant", "linear"):
+            raise ValueError(f"control must be 'constant' or 'linear', got {control!r}")
+        t0 = time.perf_counter()
+        self.funcs, self.N, self.control = funcs, int(N), control
+        self.free_time = bool(free_time)
+        self.scheme = scheme(roots, degree)
+        self.shared_end = bool(abs(self.scheme.tau[-1] - 1.0) < 1e-14)
+        self.solver_settings = solver or SolverSettings()
+        nx, nu, d = funcs.nx, funcs.nu, self.scheme.degree
+        nU = self.N if control == "constant" else self.N + 1
+        self.n_inner = d - 1 if self.shared_end else d
+        blocks = [("X", (nx, self.N + 1)), ("XC", (nx, self.N * self.n_inner)), ("U", (nu, nU))]
+        self.layout = Layout(blocks + ([("T", (1,))] if self.free_time else []))
+        self.n_weights = funcs.n_cost + 3  # terminal terms, time, effort, smoothness
+        self.plan = Layout([("x0", (nx,)), ("p", (funcs.np,)), ("target", (funcs.n_target,)),
+                            ("weights", (self.n_weights,))]
+                           + ([] if self.free_time else [("T", (1,))]))
+        self._build()
+        self.build_time = time.perf_counter() - t0
+
+    # -- building ---------------------------------------------------------
+    def _interval_function(self) -> ca.Function:
+        """Collocation equations of one interval as an SX function (mapped over the mesh).
+
+        ``(nodes (nx (d+1)), u (nu or 2 nu), p, T) -> (residuals (nx d), continuity (nx),
+        effort)`` with ``h = T / N``; continuity is empty when the end is shared (Radau).
+        """
+        f, sc = self.funcs, self.scheme
+        nx, nu, d = f.nx, f.nu, sc.degree
+        nu_k = nu if self.control == "constant" else 2 * nu
+        nodes = ca.SX.sym("nodes", nx * (d + 1))
+        uk = ca.SX.sym("u", nu_k)
+        p = ca.SX.sym("p", f.np)
+        T = ca.SX.sym("T")
+        h = T / self.N
+        xs = [nodes[r * nx:(r + 1) * nx] for r in range(d + 1)]
+        res, effort = [], 0
+        for j in range(d):
+            xd = sum(sc.C[r, j] * xs[r] for r in range(d + 1)) / h
+            tj = sc.tau[j + 1]
+            u = uk if self.control == "constant" else (1 - tj) * uk[:nu] + tj * uk[nu:]
+            res.append(f.residual(xs[j + 1], xd, u, p))
+            effort += sc.B[j] * h * ca.sumsqr(u)
+        cont = ca.SX(0, 1) if self.shared_end else \
+            sum(sc.D[r] * xs[r] for r in range(d + 1))
+        return ca.Function("interval", [nodes, uk, p, T], [ca.vertcat(*res), cont, effort])
+
+    def _build(self):
+        f, L = self.funcs, self.layout
+        N, d, m, nx = self.N, self.scheme.degree, self.n_inner, f.nx
+        # SX throughout: the mapped interval function is inlined, so IPOPT's derivative
+        # functions are flat SX graphs (slower to build than MX, much faster to evaluate).
+        w = ca.SX.sym("w", L.size)
+        P = ca.SX.sym("P", self.plan.size)
+        X, XC, U = (L.unpack(w, k) for k in ("X", "XC", "U"))
+        T = L.unpack(w, "T") if self.free_time else self.plan.unpack(P, "T")
+        x0, p = self.plan.unpack(P, "x0"), self.plan.unpack(P, "p")
+        target, wts = self.plan.unpack(P, "target"), self.plan.unpack(P, "weights")
+
+        # node values of every interval as columns: [x_k; inner points; (x_{k+1} if shared)]
+        cols = [X[:, :-1]]
+        if m:
+            cols.append(ca.reshape(XC, nx * m, N))
+        if self.shared_end:
+            cols.append(X[:, 1:])
+        nodes = ca.vertcat(*cols)
+        Uk = U if self.control == "constant" else ca.vertcat(U[:, :-1], U[:, 1:])
+        res, cont, effort = self._interval_function().map(N)(nodes, Uk, p, T)
+        g_blocks = [("initial", X[:, 0] - x0), ("collocation", ca.vec(res))]
+        if not self.shared_end:
+            g_blocks.append(("continuity", ca.vec(X[:, 1:] - cont)))
+        pts = ca.horzcat(X, XC)
+        self.n_path_points = pts.shape[1]
+        if f.path is not None:
+            g_blocks.append(("path", ca.vec(f.path.map(self.n_path_points)(pts, p))))
+        if f.terminal is not None:
+            g_blocks.append(("terminal", f.terminal(X[:, N], p, target)))
+        g = ca.vertcat(*[b for _, b in g_blocks])
+        self.g_layout = Layout([(name, (b.shape[0],)) for name, b in g_blocks])
+
+        dU = U[:, 1:] - U[:, :-1]
+        J = (ca.dot(wts[:f.n_cost], f.terminal_cost(X[:, N], p))
+             + wts[f.n_cost] * T
+             + wts[f.n_cost + 1] * ca.sum2(effort)
+             + wts[f.n_cost + 2] * ca.sumsqr(dU))
+        self.solver = ca.nlpsol("strike", "ipopt", {"x": w, "p": P, "f": J, "g": g},
+                                self.solver_settings.to_casadi())
+        self._eval_g = ca.Function("g", [w, P], [g])
+
+    def node_states(self, X: np.ndarray, XC: np.ndarray) -> np.ndarray:
+        """States at every node of every interval, shape (nx, N, d + 1)."""
+        m = self.n_inner
+        out = np.empty((X.shape[0], self.N, self.scheme.degree + 1))
+        out[:, :, 0] = X[:, :-1]
+        out[:, :, 1:1 + m] = XC.reshape(X.shape[0], self.N, m)
+        if self.shared_end:
+            out[:, :, -1] = X[:, 1:]
+        return out
+
+    def pack_guess(self, X_nodes: np.ndarray, X_end: np.ndarray, U: np.ndarray, T: float):
+        """Decision vector from node states (nx, N, d + 1), final state and controls."""
+        m = self.n_inner
+        X = np.hstack([X_nodes[:, :, 0], X_end[:, None]])
+        XC = X_nodes[:, :, 1:1 + m].reshape(X.shape[0], self.N * m)
+        return self.layout.pack({"X": X, "XC": XC, "U": U,
+                                 **({"T": T} if self.free_time else {})})
+
+    # -- times of the collocation grid -----------------------------------
+    def node_times(self, T: float) -> np.ndarray:
+        """Times of the mesh and collocation points, shape (N, d + 1): row k is
+        ``t_k + h tau``; s."""
+        h = T / self.N
+        return (np.arange(self.N)[:, None] + self.scheme.tau[None, :]) * h
+
+    def control_at(self, U: np.ndarray, T: float, t: np.ndarray) -> np.ndarray:
+        """Control values at times ``t`` (s), shape (len(t), nu)."""
+        h = T / self.N
+        k = np.clip(np.floor(np.asarray(t) / h + 1e-12).astype(int), 0, self.N - 1)
+        if self.control == "constant":
+            return U[:, k].T
+        s = np.clip(np.asarray(t) / h - k, 0.0, 1.0)
+        return ((1 - s) * U[:, k] + s * U[:, k + 1]).T
+
+    # -- solving ----------------------------------------------------------
+    def solve(self, *, x0, p, weights, u_lb, u_ub, T_lb, T_ub, target=None,
+              path_lb=None, path_ub=None, terminal_lb=None, terminal_ub=None,
+              x_lb=None, x_ub=None, w0=None) -> NLPSolution:
+        """Solve the built NLP with new parameters, bounds and initial guess.
+
+        Parameters
+        ----------
+        x0 : (nx,)         initial state (equality constraint)
+        p : (np,)          model parameters
+        weights : (n_cost + 3,)  terminal-cost, time, effort, smoothness weights
+        u_lb, u_ub : (nu,) control bounds, applied on every interval
+        T_lb, T_ub : float horizon bounds, s (equal for a fixed final time)
+        target : (n_target,), optional
+        path_lb, path_ub : (n_path,), optional; default unbounded
+        terminal_lb, terminal_ub : (n_term,), optional; default unbounded
+        x_lb, x_ub : (nx,), optional  state bounds at every mesh and collocation point
+        w0 : (nw,), optional  initial guess (default zeros, T at the mid bound)
+        """
+        f, L, G = self.funcs, self.layout, self.g_layout
+        if not self.free_time and T_lb != T_ub:
+            raise ValueError(f"this NLP has a fixed final time; got horizon bounds "
+                             f"[{T_lb}, {T_ub}] s (build it with free_time=True)")
+        P = self.plan.pack({"x0": x0, "p": p, "weights": weights,
+                            **({"target": target} if f.n_target else {}),
+                            **({} if self.free_time else {"T": T_lb})})
+        def per_column(v, name, default):
+            v = np.full(L.shapes[name][0], default) if v is None else np.asarray(v, float)
+            return np.repeat(v[:, None], L.shapes[name][1], 1)
+
+        tb = {"T": None} if self.free_time else {}
+        lbx = L.pack({"U": per_column(u_lb, "U", -np.inf), **({"T": T_lb} if tb else {}),
+                      "X": per_column(x_lb, "X", -np.inf), "XC": per_column(x_lb, "XC", -np.inf)})
+        ubx = L.pack({"U": per_column(u_ub, "U", np.inf), **({"T": T_ub} if tb else {}),
+                      "X": per_column(x_ub, "X", np.inf), "XC": per_column(x_ub, "XC", np.inf)})
+        lbg, ubg = G.pack({}, 0.0), G.pack({}, 0.0)
+        inf = np.inf
+        if "path" in G.slices:
+            n_path = f.path.size1_out(0)
+            lo = np.full(n_path, -inf) if path_lb is None else np.asarray(path_lb, float)
+            hi = np.full(n_path, inf) if path_ub is None else np.asarray(path_ub, float)
+            lbg[G.slices["path"]] = np.tile(lo, self.n_path_points)
+            ubg[G.slices["path"]] = np.tile(hi, self.n_path_points)
+        if "terminal" in G.slices:
+            n_term = f.terminal.size1_out(0)
+            lbg[G.slices["terminal"]] = -inf if terminal_lb is None else terminal_lb
+            ubg[G.slices["terminal"]] = inf if terminal_ub is None else terminal_ub
+        if w0 is None:
+            w0 = L.pack({"T": 0.5 * (T_lb + T_ub)} if self.free_time else {})
+        w0 = np.clip(w0, lbx, ubx)
+        t0 = time.perf_counter()
+        sol = self.solver(x0=w0, p=P, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        dt = time.perf_counter() - t0
+        st = self.solver.stats()
+        w = np.asarray(sol["x"]).ravel()
+        return NLPSolution(
+            success=bool(st["success"]), status=str(st["return_status"]),
+            iterations=int(st.get("iter_count", -1)), solve_time=dt,
+            objective=float(sol["f"]), X=L.unpack(w, "X"), XC=L.unpack(w, "XC"),
+            U=L.unpack(w, "U"), T=float(L.unpack(w, "T")[0]) if self.free_time else float(T_lb),
+            w=w,
+            lam_g=np.asarray(sol["lam_g"]).ravel())
+
+    def constraint_violation(self, w, x0, p, weights=None, target=None, T=None) -> np.ndarray:
+        """Constraint values ``g(w)`` (for tests and diagnostics); ``T`` for fixed time."""
+        P = self.plan.pack({"x0": x0, "p": p, **({"T": T} if T is not None else {}),
+                            **({"weights": weights} if weights is not None else {}),
+                            **({"target": target} if target is not None else {})})
+        return np.asarray(self._eval_g(w, P)).ravel()
