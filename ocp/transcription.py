@@ -252,7 +252,7 @@ class DirectCollocation:
 
     def _build(self):
         f, L = self.funcs, self.layout
-        N, d, m, nx = self.N, self.scheme.degree, self.n_inner, f.nx
+        N, m, nx = self.N, self.n_inner, f.nx
         # SX throughout: the mapped interval function is inlined, so IPOPT's derivative
         # functions are flat SX graphs (slower to build than MX, much faster to evaluate).
         w = ca.SX.sym("w", L.size)
@@ -370,7 +370,6 @@ class DirectCollocation:
             lbg[G.slices["path"]] = np.tile(lo, self.n_path_points)
             ubg[G.slices["path"]] = np.tile(hi, self.n_path_points)
         if "terminal" in G.slices:
-            n_term = f.terminal.size1_out(0)
             lbg[G.slices["terminal"]] = -inf if terminal_lb is None else terminal_lb
             ubg[G.slices["terminal"]] = inf if terminal_ub is None else terminal_ub
         if w0 is None:
