@@ -80,7 +80,12 @@ def scheme(roots: str = "radau", degree: int = 3) -> CollocationScheme:
         D[r] = basis(1.0)
         dbasis = np.polyder(basis)
         C[r] = dbasis(tau[1:])
-        if r > 0:
-            B[r - 1] = np.polyint(basis)(1.0)
+    roots_only = tau[1:]
+    for j in range(d):  # interpolatory quadrature on the roots alone
+        basis = np.poly1d([1.0])
+        for s in range(d):
+            if s != j:
+                basis *= np.poly1d([1.0, -roots_only[s]]) / (roots_only[j] - roots_only[s])
+        B[j] = np.polyint(basis)(1.0)
     order = 2 * d - 1 if roots == "radau" else 2 * d
     return CollocationScheme(roots, d, tau, C, D, B, order)

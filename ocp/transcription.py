@@ -350,7 +350,7 @@ class DirectCollocation:
             raise ValueError(f"this NLP has a fixed final time; got horizon bounds "
                              f"[{T_lb}, {T_ub}] s (build it with free_time=True)")
         P = self.plan.pack({"x0": x0, "p": p, "weights": weights,
-                            **({"target": target} if f.n_target else {}),
+                            **({"target": target} if f.n_target and target is not None else {}),
                             **({} if self.free_time else {"T": T_lb})})
         def per_column(v, name, default):
             v = np.full(L.shapes[name][0], default) if v is None else np.asarray(v, float)

@@ -1,0 +1,185 @@
+"""Collocation coefficients, transcription accuracy and the strike optimiser."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from ocp.collocation import scheme
+from ocp.model import paper_arm
+from ocp.simulate import simulate
+from ocp.strike import StrikeOCP
+from ocp.transcription import DirectCollocation, OCPFunctions
+
+X0 = np.array([np.pi / 4, 0.0, 0.0, 0.0])
+
+
+@pytest.mark.parametrize("roots", ["radau", "legendre"])
+@pytest.mark.parametrize("d", [1, 2, 3, 4, 5])
+def test_scheme_invariants(roots, d):
+    """Weights sum to 1; quadrature exact to degree 2d-1 (Gauss-Legendre) or 2d-2
+    (Radau, one node fixed at the end); differentiation and end interpolation exact
+    for degree <= d. Tolerances 1e-12: exact identities up to round-off."""
+    s = scheme(roots, d)
+    assert s.B.sum() == pytest.approx(1.0, abs=1e-12)
+    exact = 2 * d - 1 if roots == "legendre" else 2 * d - 2
+    for k in range(exact + 1):
+        assert s.B @ s.tau[1:] ** k == pytest.approx(1.0 / (k + 1), abs=1e-12), k
+    # and not one degree more: the test can fail
+    k = exact + 1
+    assert abs(s.B @ s.tau[1:] ** k - 1.0 / (k + 1)) > 1e-8
+    for k in range(d + 1):
+        vals = s.tau ** k
+        np.testing.assert_allclose(vals @ s.C, k * s.tau[1:] ** max(k - 1, 0) if k else 0,
+                                   atol=1e-11)
+        assert vals @ s.D == pytest.approx(1.0, abs=1e-12)
+    if roots == "radau":
+        assert s.tau[-1] == pytest.approx(1.0)
+
+
+def test_scheme_rejects_bad_input():
+    with pytest.raises(ValueError, match="roots must be one of"):
+        scheme("gauss", 3)
+    with pytest.raises(ValueError, match="degree must be an integer"):
+        scheme("radau", 0)
+
+
+def _feasibility(nlp, tau, T):
+    """Solve the NLP with the torques fixed at ``tau`` (a feasibility problem)."""
+    ch = paper_arm()
+    sol = nlp.solve(x0=X0, p=ch.param_vector(), weights=np.zeros(nlp.n_weights),
+                    u_lb=tau, u_ub=tau, T_lb=T, T_ub=T,
+                    w0=None)
+    assert sol.success, sol.status
+    return sol
+
+
+@pytest.mark.parametrize("roots, expected", [("radau", 5), ("legendre", 6)])
+def test_measured_convergence_order(roots, expected):
+    """With prescribed torques, the collocation end state approaches CVODES at the
+    scheme's superconvergent order (2d - 1 = 5 for Radau, 2d = 6 for Legendre, d = 3).
+
+    Measured order from N = 4 -> 8 must exceed expected - 0.8 (asymptotic regime not
+    fully reached on such coarse meshes; the reference is integrated to 1e-12)."""
+    ocp = StrikeOCP(N=4, roots=roots)
+    T = 0.3
+    ref = simulate(paper_arm(), [0.0, T], [30.0, 0.0], X0[:2], events=(), rtol=1e-12, atol=1e-12)
+    x_ref = np.concatenate([ref.q[-1], ref.qd[-1]])
+    errs = []
+    for N in (4, 8):
+        sol = _feasibility(ocp.nlp(N), [30.0, 0.0], T)
+        errs.append(np.abs(sol.X[:, -1] - x_ref).max())
+    order = np.log2(errs[0] / errs[1])
+    assert order > expected - 0.8, (errs, order)
+
+
+def test_nlp_reproduces_paper_forward_simulation():
+    """Shoulder torque fixed at 30 N m, free elbow: the NLP solution is the paper's
+    trajectory. Mesh states agree with CVODES to 1e-4 rad at N = 50 (measured 3e-5,
+    largest near the fast whip at the end) and to 1e-5 rad at N = 100 (order 5)."""
+    ocp = StrikeOCP(N=50)
+    T = 0.356
+    for N, tol in ((50, 1e-4), (100, 1e-5)):
+        sol = _feasibility(ocp.nlp(N), [30.0, 0.0], T)
+        ref = simulate(paper_arm(), np.linspace(0, T, N + 1), [30.0, 0.0], X0[:2], events=(),
+                       rtol=1e-12, atol=1e-12)
+        assert np.abs(sol.X[:2].T - ref.q).max() < tol
+        assert np.abs(sol.X[2:].T - ref.qd).max() < 100 * tol
+
+
+def test_minimum_time_double_integrator():
+    """Closed form: x'' = u, |u| <= 1, from rest at 0 to rest at 1 takes T = 2 s
+    (bang-bang, switch at 1 s). With N even the switch lies on the mesh, so the
+    collocation optimum is exact up to IPOPT's tolerance: |T - 2| < 1e-6 s."""
+    x, xd, u, p = ca.SX.sym("x", 2), ca.SX.sym("xd", 2), ca.SX.sym("u", 1), ca.SX.sym("p", 1)
+    tgt = ca.SX.sym("target", 2)
+    funcs = OCPFunctions(
+        residual=ca.Function("r", [x, xd, u, p], [ca.vertcat(xd[0] - x[1], xd[1] - u)]),
+        terminal_cost=ca.Function("c", [x, p], [ca.SX(0)]),
+        terminal=ca.Function("t", [x, p, tgt], [x - tgt]), n_target=2)
+    nlp = DirectCollocation(funcs, N=20, free_time=True)
+    sol = nlp.solve(x0=[0, 0], p=[0], weights=[0, 1, 0, 0], u_lb=[-1], u_ub=[1], T_lb=0.5,
+                    T_ub=5.0, target=[1, 0], terminal_lb=[0, 0], terminal_ub=[0, 0])
+    assert sol.success
+    assert abs(sol.T - 2.0) < 1e-6
+    np.testing.assert_allclose(sol.U[0, :10], 1.0, atol=1e-5)
+    np.testing.assert_allclose(sol.U[0, 10:], -1.0, atol=1e-5)
+
+
+@pytest.fixture(scope="module")
+def strike15():
+    ocp = StrikeOCP(N=60)
+    return ocp, ocp.solve(paper_arm(), horizon=0.356, tau_max=(30, 15))
+
+
+def test_strike_is_verified_and_within_limits(strike15):
+    ocp, r = strike15
+    assert r.success and r.verification["passed"]
+    assert r.verification["resim_rel_error"] < 0.01
+    assert np.all(np.abs(r.torques) <= np.array([30, 15]) + 1e-6)
+    # it beats the free strike's 14.1 m/s at this instant: the elbow torque helps
+    assert r.cm_speed_final > 15.0
+    df = r.to_dataframe()
+    assert {"cm_speed", "tau_s", "tau_e", "work"} <= set(df.columns)
+
+
+def test_legendre_and_radau_agree(strike15):
+    """Legendre warm-started from the Radau optimum lands on the same optimum:
+    distal CM speeds agree to 1e-3 relative (both discretisations are within
+    ~1e-5 of the true dynamics at N = 60; 1e-3 allows for IPOPT's tolerances)."""
+    _, r = strike15
+    leg = StrikeOCP(N=60, roots="legendre").solve(paper_arm(), horizon=0.356, tau_max=(30, 15),
+                                                  guess=r)
+    assert leg.success
+    assert leg.cm_speed_final == pytest.approx(r.cm_speed_final, rel=1e-3)
+
+
+def test_verification_flags_coarse_mesh():
+    """On N = 3 intervals the collocation solution misses the re-simulation by more
+    than 1 %: verification fails, and with refinement enabled the mesh is refined."""
+    ocp = StrikeOCP(N=3)
+    r = ocp.solve(paper_arm(), horizon=0.356, tau_max=(30, 15), refine=False)
+    assert not r.verification["passed"]
+    assert max(r.verification["resim_rel_error"], r.verification["state_rel_dev"]) > 0.01
+    r2 = ocp.solve(paper_arm(), horizon=0.356, tau_max=(30, 15), max_N=96)
+    assert r2.N > 3 and len(r2.verification["refinements"]) >= 2
+
+
+def test_rebuild_not_needed_for_new_limits(strike15):
+    """Changing the elbow limit re-solves the same built NLP (no build time)."""
+    ocp, _ = strike15
+    nlp = ocp.nlp(60)
+    r = ocp.solve(paper_arm(), horizon=0.356, tau_max=(30, 10), verify=False)
+    assert ocp.nlp(60) is nlp and r.build_time == 0.0
+    assert np.abs(r.torques[:, 1]).max() <= 10 + 1e-6
+
+
+def test_non_converged_solve_reports_status():
+    ocp = StrikeOCP(N=20, solver_options={"max_iter": 2})
+    r = ocp.solve(paper_arm(), horizon=0.356, tau_max=(30, 15), verify=False)
+    assert not r.success
+    assert r.status == "Maximum_Iterations_Exceeded"
+
+
+def test_bad_inputs_raise(strike15):
+    ocp, _ = strike15
+    ch = paper_arm()
+    with pytest.raises(ValueError, match="tau_e_max must be a finite torque limit >= 0"):
+        ocp.solve(ch, horizon=0.3, tau_max=(30, -1))
+    with pytest.raises(ValueError, match="horizon must be > 0 s"):
+        ocp.solve(ch, horizon=0.0, tau_max=(30, 1))
+    with pytest.raises(ValueError, match="horizon bounds are inconsistent"):
+        ocp.solve(ch, horizon=(0.5, 0.2), tau_max=(30, 1))
+    with pytest.raises(ValueError, match="objective must be one of"):
+        ocp.solve(ch, horizon=0.3, tau_max=(30, 1), objective="speed")
+    with pytest.raises(ValueError, match="rom: the initial relative angle"):
+        ocp.solve(ch, horizon=0.3, tau_max=(30, 1), rom=(0.0, 0.5))
+    with pytest.raises(ValueError, match="rom: lower bound"):
+        ocp.solve(ch, horizon=0.3, tau_max=(30, 1), rom=(2.0, 1.0))
+    with pytest.raises(ValueError, match="beyond reach"):
+        ocp.solve(ch, horizon=(0.2, 0.5), tau_max=(30, 1), hand_target=(2.5, 0.0))
+    with pytest.raises(ValueError, match="all torque limits are 0"):
+        ocp.solve(ch, horizon=0.3, tau_max=(0, 0))
+    with pytest.raises(TypeError, match="unrecognized solver option"):
+        StrikeOCP(N=5, solver_options={"max_iters": 10})
+    with pytest.raises(ValueError, match="N must be a positive integer"):
+        StrikeOCP(N=0)
