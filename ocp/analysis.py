@@ -12,7 +12,7 @@ from .dynamics import dynamics_for
 from .trajectory import Trajectory
 
 __all__ = ["states_at", "amplitude_trend", "induced_accelerations", "energy_flow",
-           "local_maxima"]
+           "local_maxima", "strike_metrics", "deceleration_causes"]
 
 
 def states_at(sim, times) -> pd.DataFrame:
@@ -177,3 +177,66 @@ def energy_flow(traj: Trajectory) -> pd.DataFrame:
         "forearm_energy_rate": dE2,
         "power_transfer_to_forearm": dE2 - traj.tau[:, 1] * b_d,
     })
+
+
+def strike_metrics(traj: Trajectory) -> dict:
+    """Timing and control features of one strike on ``[t0, t_end]``.
+
+    Returns
+    -------
+    dict
+        ``t_peak_alpha_dot``, ``t_peak_beta_dot`` (s, global maxima of the segment
+        angular velocities), ``proximal_to_distal`` (alpha' peaks first),
+        ``t_shoulder_reversal`` (s, first change of sign of tau_s from + to -, NaN if
+        none), ``shoulder_negative_fraction`` (share of the time with tau_s < 0),
+        ``tau_s_min`` (N m), ``t_elbow_first_positive`` (s), ``rel_angle_min_deg`` and
+        ``rel_angle_max_deg`` (extremes of alpha - beta; < 0 is hyperextension),
+        ``active_deceleration`` (the applied torques' contribution to alpha'' is
+        negative somewhere after alpha' peaks), ``t_active_deceleration``.
+    """
+    t = traj.t
+    ka, kb = int(np.argmax(traj.qd[:, 0])), int(np.argmax(traj.qd[:, 1]))
+    tau_s = traj.tau[:, 0]
+    rev = np.flatnonzero((tau_s[:-1] > 0) & (tau_s[1:] < 0))
+    dt = np.gradient(t)
+    ia = induced_accelerations(traj)
+    applied = ia["alpha_ddot_applied"].to_numpy()
+    after = t > t[ka]
+    active = after & (applied < 0) & (traj.qdd[:, 0] < 0)
+    pos_e = np.flatnonzero(traj.tau[:, 1] > 1e-6)
+    rel = np.degrees(traj.relative_angle)
+    return {
+        "t_peak_alpha_dot": float(t[ka]), "peak_alpha_dot": float(traj.qd[ka, 0]),
+        "t_peak_beta_dot": float(t[kb]), "peak_beta_dot": float(traj.qd[kb, 1]),
+        "proximal_to_distal": bool(t[ka] < t[kb]),
+        "t_shoulder_reversal": float(t[rev[0] + 1]) if rev.size else float("nan"),
+        "shoulder_negative_fraction": float(np.sum(dt[tau_s < 0]) / (t[-1] - t[0])),
+        "tau_s_min": float(tau_s.min()),
+        "t_elbow_first_positive": float(t[pos_e[0]]) if pos_e.size else float("nan"),
+        "rel_angle_min_deg": float(rel.min()), "rel_angle_max_deg": float(rel.max()),
+        "active_deceleration": bool(active.any()),
+        "t_active_deceleration": float(t[np.flatnonzero(active)[0]]) if active.any() else float("nan"),
+    }
+
+
+def deceleration_causes(traj: Trajectory) -> dict:
+    """What decelerates the proximal segment after its angular velocity peaks.
+
+    Over the interval after the peak of alpha' where alpha'' < 0, returns the
+    time span, the mean of each induced-acceleration contribution (rad/s^2) and
+    the contributions at the instant of strongest deceleration.
+    """
+    ia = induced_accelerations(traj)
+    t = traj.t
+    ka = int(np.argmax(traj.qd[:, 0]))
+    mask = (t > t[ka]) & (traj.qdd[:, 0] < 0)
+    if not mask.any():
+        return {"span": [float("nan"), float("nan")], "mean": {}, "at_strongest": {}}
+    k = int(np.flatnonzero(mask)[np.argmin(traj.qdd[mask, 0])])
+    parts = ("applied", "motion", "gravity", "total")
+    return {
+        "span": [float(t[mask][0]), float(t[mask][-1])],
+        "mean": {p: float(ia[f"alpha_ddot_{p}"][mask].mean()) for p in parts},
+        "t_strongest": float(t[k]),
+        "at_strongest": {p: float(ia[f"alpha_ddot_{p}"].iloc[k]) for p in parts},
+    }

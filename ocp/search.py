@@ -34,16 +34,17 @@ class Progress:
     def __init__(self, total: int, label: str, enabled: bool = True, width: int = 24):
         self.total, self.label, self.enabled, self.width = total, label, enabled, width
         self.k, self.t0, self.best = 0, time.perf_counter(), float("nan")
+        self.tty = sys.stderr.isatty()  # redraw in place on a terminal, else one line at the end
 
     def update(self, best: float | None = None):
         self.k += 1
         if best is not None:
             self.best = best
-        if not self.enabled:
+        if not self.enabled or (not self.tty and self.k < self.total):
             return
         done = int(self.width * self.k / max(self.total, 1))
         bar = "#" * done + "-" * (self.width - done)
-        sys.stderr.write(f"\r  {self.label:<22} [{bar}] {self.k}/{self.total} "
+        sys.stderr.write(f"{chr(13) if self.tty else ''}  {self.label:<22} [{bar}] {self.k}/{self.total} "
                          f"best {self.best:7.3f} m/s  {time.perf_counter() - self.t0:5.1f} s")
         if self.k >= self.total:
             sys.stderr.write("\n")
@@ -143,8 +144,8 @@ def distinct_optima(values, rel_tol: float = 1e-3) -> list[float]:
 
 
 def multistart(ocp: StrikeOCP, chain, *, n_starts: int = 24, seed: int = 0, warm=(),
-               n_verify: int = 4, n_screen: int = 0, progress: bool = False, label: str = "",
-               **problem) -> StrikeResult:
+               n_verify: int = 4, n_screen: int = 0, max_N: int = 400, progress: bool = False,
+               label: str = "", **problem) -> StrikeResult:
     """Solve a strike problem from many starts and return the best verified optimum.
 
     Parameters
@@ -169,6 +170,8 @@ def multistart(ocp: StrikeOCP, chain, *, n_starts: int = 24, seed: int = 0, warm
         the rest stay unscreened random profiles for diversity.
     progress : bool
         Show a progress bar on stderr.
+    max_N : int
+        Finest mesh that verification may refine to.
     **problem
         Keyword arguments of :meth:`StrikeOCP.solve` (horizon, tau_max, objective, ...).
 
@@ -198,7 +201,7 @@ def multistart(ocp: StrikeOCP, chain, *, n_starts: int = 24, seed: int = 0, warm
     guesses += [("warm", w) for w in warm]
     speed_key = "hand_speed_final" if problem.get("objective") == "hand_speed" else "cm_speed_final"
     bar = Progress(len(guesses), label or "multistart", progress)
-    rows, results = [], []
+    rows, results, kinds = [], [], []
     best = -np.inf
     for i, (kind, g) in enumerate(guesses):
         try:
@@ -212,6 +215,7 @@ def multistart(ocp: StrikeOCP, chain, *, n_starts: int = 24, seed: int = 0, warm
         rows.append(dict(start=i, kind=kind, success=r.success, status=r.status, speed=spd,
                          cost=r.cost, iterations=r.iterations, solve_time_s=r.solve_time))
         results.append(r)
+        kinds.append(kind)
         if r.success:
             best = max(best, spd)
         bar.update(best if np.isfinite(best) else None)
@@ -219,6 +223,10 @@ def multistart(ocp: StrikeOCP, chain, *, n_starts: int = 24, seed: int = 0, warm
     ok = [r for r in results if r.success]
     pool = ok or results
     pool.sort(key=lambda r: r.cost)  # the NLP objective: lower is better
+    # warm starts (continuation) are always verified too: they carry the nesting of the
+    # problems (a larger torque limit can only do better), so they must not be lost
+    warm_ok = [r for r, k in zip(results, kinds) if k == "warm" and r.success]
+    pool = pool[:n_verify] + [r for r in warm_ok if r not in pool[:n_verify]] + pool[n_verify:]
     chosen, tried, v = None, 0, None
     seen: list[float] = []
     for r in pool:
@@ -226,11 +234,11 @@ def multistart(ocp: StrikeOCP, chain, *, n_starts: int = 24, seed: int = 0, warm
             continue
         seen.append(r.cost)
         tried += 1
-        v = ocp.refine(r, chain)
+        v = ocp.refine(r, chain, max_N=max_N)
         if v.success and v.verification.get("passed") and \
                 (chosen is None or v.cost < chosen.cost):
             chosen = v
-        if tried >= n_verify and chosen is not None:
+        if tried >= n_verify + len(warm_ok) and chosen is not None:
             break
     if chosen is None:  # nothing passed: return the best attempt, flagged by its verification
         chosen = v
