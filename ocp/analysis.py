@@ -186,7 +186,9 @@ def strike_metrics(traj: Trajectory) -> dict:
     -------
     dict
         ``t_peak_alpha_dot``, ``t_peak_beta_dot`` (s, global maxima of the segment
-        angular velocities), ``proximal_to_distal`` (alpha' peaks first),
+        angular speeds |alpha'|, |beta'|), ``proximal_to_distal`` (alpha' peaks first),
+        ``direction`` (``"forward"`` when alpha has increased at the end, else
+        ``"backward"``),
         ``t_shoulder_reversal`` (s, first change of sign of tau_s from + to -, NaN if
         none), ``shoulder_negative_fraction`` (share of the time with tau_s < 0),
         ``tau_s_min`` (N m), ``t_elbow_first_positive`` (s), ``rel_angle_min_deg`` and
@@ -195,20 +197,23 @@ def strike_metrics(traj: Trajectory) -> dict:
         negative somewhere after alpha' peaks), ``t_active_deceleration``.
     """
     t = traj.t
-    ka, kb = int(np.argmax(traj.qd[:, 0])), int(np.argmax(traj.qd[:, 1]))
+    # peaks of angular *speed*: an optimum may strike in either direction
+    ka, kb = int(np.argmax(np.abs(traj.qd[:, 0]))), int(np.argmax(np.abs(traj.qd[:, 1])))
     tau_s = traj.tau[:, 0]
     rev = np.flatnonzero((tau_s[:-1] > 0) & (tau_s[1:] < 0))
     dt = np.gradient(t)
     ia = induced_accelerations(traj)
     applied = ia["alpha_ddot_applied"].to_numpy()
     after = t > t[ka]
-    active = after & (applied < 0) & (traj.qdd[:, 0] < 0)
+    sgn = np.sign(traj.qd[ka, 0]) or 1.0
+    active = after & (sgn * applied < 0) & (sgn * traj.qdd[:, 0] < 0)
     pos_e = np.flatnonzero(traj.tau[:, 1] > 1e-6)
     rel = np.degrees(traj.relative_angle)
     return {
         "t_peak_alpha_dot": float(t[ka]), "peak_alpha_dot": float(traj.qd[ka, 0]),
         "t_peak_beta_dot": float(t[kb]), "peak_beta_dot": float(traj.qd[kb, 1]),
         "proximal_to_distal": bool(t[ka] < t[kb]),
+        "direction": "forward" if traj.q[-1, 0] > traj.q[0, 0] else "backward",
         "t_shoulder_reversal": float(t[rev[0] + 1]) if rev.size else float("nan"),
         "shoulder_negative_fraction": float(np.sum(dt[tau_s < 0]) / (t[-1] - t[0])),
         "tau_s_min": float(tau_s.min()),
@@ -220,16 +225,17 @@ def strike_metrics(traj: Trajectory) -> dict:
 
 
 def deceleration_causes(traj: Trajectory) -> dict:
-    """What decelerates the proximal segment after its angular velocity peaks.
+    """What decelerates the proximal segment after its angular speed peaks.
 
-    Over the interval after the peak of alpha' where alpha'' < 0, returns the
+    Over the interval after the peak of |alpha'| where alpha'' opposes alpha', returns the
     time span, the mean of each induced-acceleration contribution (rad/s^2) and
     the contributions at the instant of strongest deceleration.
     """
     ia = induced_accelerations(traj)
     t = traj.t
-    ka = int(np.argmax(traj.qd[:, 0]))
-    mask = (t > t[ka]) & (traj.qdd[:, 0] < 0)
+    ka = int(np.argmax(np.abs(traj.qd[:, 0])))
+    sgn = np.sign(traj.qd[ka, 0]) or 1.0  # decelerating = accelerating against the motion
+    mask = (t > t[ka]) & (sgn * traj.qdd[:, 0] < 0)
     if not mask.any():
         return {"span": [float("nan"), float("nan")], "mean": {}, "at_strongest": {}}
     k = int(np.flatnonzero(mask)[np.argmin(traj.qdd[mask, 0])])

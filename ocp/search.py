@@ -17,15 +17,66 @@ one is returned, with the table of all starts.
 
 from __future__ import annotations
 
+import multiprocessing as mp
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import pandas as pd
 
 from .strike import StrikeOCP, StrikeResult
 
-__all__ = ["torque_profiles", "multistart", "distinct_optima", "Progress"]
+__all__ = ["torque_profiles", "multistart", "distinct_optima", "Progress", "WorkerPool"]
+
+_WORKER_OCP: StrikeOCP | None = None
+
+
+def _init_worker(config: dict):
+    global _WORKER_OCP
+    _WORKER_OCP = StrikeOCP(**config)
+
+
+def _solve_start(args):
+    chain, guess, problem = args
+    try:
+        return _WORKER_OCP.solve(chain, guess=guess, verify=False, **problem), None
+    except RuntimeError as exc:
+        return None, str(exc)
+
+
+class WorkerPool:
+    """Processes that each build the strike NLP once and solve starts in parallel.
+
+    Parameters
+    ----------
+    ocp : StrikeOCP
+        The builder whose settings (N, roots, degree, control, solver options) the
+        workers copy; each worker builds its own NLP once and reuses it.
+    workers : int
+        Number of processes (the machine's cores by default).
+    """
+
+    def __init__(self, ocp: StrikeOCP, workers: int | None = None):
+        self.ocp = ocp
+        self.workers = workers or mp.cpu_count()
+        config = dict(n_segments=ocp.n, N=ocp.N, roots=ocp.roots, degree=ocp.degree,
+                      control=ocp.control, solver_options=ocp.solver_settings.to_dict())
+        self.executor = ProcessPoolExecutor(self.workers, mp.get_context("fork"),
+                                            initializer=_init_worker, initargs=(config,))
+
+    def map(self, chain, guesses, problem):
+        """Solve every guess (unverified); yields (result or None, error or None) in order."""
+        return self.executor.map(_solve_start, [(chain, g, problem) for g in guesses])
+
+    def close(self):
+        self.executor.shutdown()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
 
 
 class Progress:
@@ -145,7 +196,7 @@ def distinct_optima(values, rel_tol: float = 1e-3) -> list[float]:
 
 def multistart(ocp: StrikeOCP, chain, *, n_starts: int = 24, seed: int = 0, warm=(),
                n_verify: int = 4, n_screen: int = 0, max_N: int = 400, progress: bool = False,
-               label: str = "", **problem) -> StrikeResult:
+               label: str = "", pool: WorkerPool | None = None, **problem) -> StrikeResult:
     """Solve a strike problem from many starts and return the best verified optimum.
 
     Parameters
@@ -172,6 +223,9 @@ def multistart(ocp: StrikeOCP, chain, *, n_starts: int = 24, seed: int = 0, warm
         Show a progress bar on stderr.
     max_N : int
         Finest mesh that verification may refine to.
+    pool : WorkerPool, optional
+        Solve the starts in parallel processes (same NLP settings as ``ocp``);
+        results are identical to the serial run, in the same order.
     **problem
         Keyword arguments of :meth:`StrikeOCP.solve` (horizon, tau_max, objective, ...).
 
@@ -191,23 +245,31 @@ def multistart(ocp: StrikeOCP, chain, *, n_starts: int = 24, seed: int = 0, warm
         x0 = np.asarray(problem.get("x0") if problem.get("x0") is not None
                         else [np.pi / 4, 0, 0, 0], float)
         T = float(np.mean(np.atleast_1d(problem["horizon"])))
-        pool = torque_profiles(n_screen + 1, ocp.N, tau_max, seed + 7919, nU)[1:]
-        sc = screen(chain, x0, T, [U for _, U in pool], problem.get("objective", "cm_speed"),
-                    problem.get("rom"))
+        screened_pool = torque_profiles(n_screen + 1, ocp.N, tau_max, seed + 7919, nU)[1:]
+        sc = screen(chain, x0, T, [U for _, U in screened_pool],
+                    problem.get("objective", "cm_speed"), problem.get("rom"))
         n_keep = (2 * (n_starts - 1)) // 3
         best_idx = np.argsort(-sc)[:n_keep]
-        screened = [(f"screened-{pool[i][0]}", pool[i][1]) for i in best_idx]
+        screened = [(f"screened-{screened_pool[i][0]}", screened_pool[i][1]) for i in best_idx]
         guesses = guesses[:1] + screened + guesses[1:n_starts - n_keep]
     guesses += [("warm", w) for w in warm]
     speed_key = "hand_speed_final" if problem.get("objective") == "hand_speed" else "cm_speed_final"
     bar = Progress(len(guesses), label or "multistart", progress)
     rows, results, kinds = [], [], []
     best = -np.inf
-    for i, (kind, g) in enumerate(guesses):
-        try:
-            r = ocp.solve(chain, guess=g, verify=False, **problem)
-        except RuntimeError as exc:  # a guess whose simulation failed: record and go on
-            rows.append(dict(start=i, kind=kind, success=False, status=f"guess failed: {exc}",
+    if pool is not None:
+        outcomes = pool.map(chain, [g for _, g in guesses], problem)
+    else:
+        def serial():
+            for _, g in guesses:
+                try:
+                    yield ocp.solve(chain, guess=g, verify=False, **problem), None
+                except RuntimeError as exc:  # a guess whose simulation failed
+                    yield None, str(exc)
+        outcomes = serial()
+    for i, ((kind, _), (r, err)) in enumerate(zip(guesses, outcomes)):
+        if r is None:
+            rows.append(dict(start=i, kind=kind, success=False, status=f"guess failed: {err}",
                              speed=np.nan, cost=np.nan, iterations=0, solve_time_s=0.0))
             bar.update()
             continue
@@ -221,15 +283,15 @@ def multistart(ocp: StrikeOCP, chain, *, n_starts: int = 24, seed: int = 0, warm
         bar.update(best if np.isfinite(best) else None)
     table = pd.DataFrame(rows)
     ok = [r for r in results if r.success]
-    pool = ok or results
-    pool.sort(key=lambda r: r.cost)  # the NLP objective: lower is better
+    cands = ok or results
+    cands.sort(key=lambda r: r.cost)  # the NLP objective: lower is better
     # warm starts (continuation) are always verified too: they carry the nesting of the
     # problems (a larger torque limit can only do better), so they must not be lost
     warm_ok = [r for r, k in zip(results, kinds) if k == "warm" and r.success]
-    pool = pool[:n_verify] + [r for r in warm_ok if r not in pool[:n_verify]] + pool[n_verify:]
+    cands = cands[:n_verify] + [r for r in warm_ok if r not in cands[:n_verify]] + cands[n_verify:]
     chosen, tried, v = None, 0, None
     seen: list[float] = []
-    for r in pool:
+    for r in cands:
         if any(abs(r.cost - c) <= 1e-6 * max(abs(c), 1e-9) for c in seen):
             continue
         seen.append(r.cost)

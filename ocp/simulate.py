@@ -167,9 +167,21 @@ class SimulationResult(Trajectory):
             raise KeyError(f"event {event!r} was not requested; requested: {sorted(self.events)}")
         return float(times[0]) if len(times) else float("nan")
 
+    _dense: dict = field(default_factory=dict, repr=False)
+
     def state_at(self, time: float) -> np.ndarray:
-        """State ``(q, q')`` at ``time`` (s), integrated exactly, shape (2 n,)."""
-        return self._state_at(time)
+        """State ``(q, q')`` at ``time`` (s), integrated from the nearest grid point
+        before it with the run's own integrator and tolerances, shape (2 n,)."""
+        d = self._dense
+        grid = d["grid"]
+        time = float(time)
+        if not grid[0] <= time <= grid[-1]:
+            raise ValueError(f"time {time} s is outside the simulated span [{grid[0]}, {grid[-1]}]")
+        k = min(int(np.searchsorted(grid, time, side="right")) - 1, grid.size - 2)
+        F = _integrator(d["inp"], self.chain.n, d["convention"], (1.0,), *d["tol"])
+        x = F(x0=d["X"][:, k], p=np.concatenate([d["p"], [grid[k], time - grid[k]],
+                                                 d["AB"][:, d["seg_of"][k]]]))["xf"]
+        return np.asarray(x).ravel()[:2 * self.chain.n]
 
 
 def simulate(
@@ -301,14 +313,8 @@ def simulate(
         "event_tolerance_s": _EVENT_TOL,
     })
 
-    def state_at(time):
-        time = float(time)
-        if not grid[0] <= time <= grid[-1]:
-            raise ValueError(f"time {time} s is outside the simulated span [{grid[0]}, {grid[-1]}]")
-        k = min(int(np.searchsorted(grid, time, side="right")) - 1, grid.size - 2)
-        return step_to(k, time - grid[k])[:2 * n]
-
-    res._state_at = state_at
+    res._dense = dict(grid=grid, X=X, AB=AB, seg_of=seg_of, p=p, inp=inp, convention=convention,
+                      tol=tol)
     return res
 
 

@@ -305,10 +305,11 @@ class StrikeOCP:
             raise ValueError(f"chain has {chain.n} segments, this problem was built for {n}")
         N = int(N or self.N)
         weights = np.array([*OBJECTIVES[objective], regularisation])
-        term_lb = np.array([0.0 if straight else -np.inf,
-                            *([hand_target] if hand_target is not None else [[-np.inf, -np.inf]])[0]])
-        term_ub = np.array([0.0 if straight else np.inf,
-                            *([hand_target] if hand_target is not None else [[np.inf, np.inf]])[0]])
+        # terminal g = (alpha - beta, hand - target): the target is an NLP parameter, so an
+        # active hand constraint is g = 0 and an inactive one is unbounded
+        hand_b = 0.0 if hand_target is not None else np.inf
+        term_lb = np.array([0.0 if straight else -np.inf, -hand_b, -hand_b])
+        term_ub = np.array([0.0 if straight else np.inf, hand_b, hand_b])
         settings = {
             "objective": objective, "tau_max": tau_max.tolist(), "horizon": [T_lb, T_ub],
             "rom": None if rom is None else [float(rom[0]), float(rom[1])],

@@ -21,6 +21,7 @@ Outputs (atomically, in ``--out``, default ``results/free_vs_optimal/``):
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -41,7 +42,7 @@ from ocp.plotting import (
     torque_histories,
 )
 from ocp.scenarios import ELBOW_LEVELS, PAPER_X0, ROM_RANGE, Scenario, canonical_scenarios
-from ocp.search import multistart
+from ocp.search import WorkerPool, multistart
 from ocp.simulate import simulate
 from ocp.strike import StrikeOCP
 
@@ -71,7 +72,8 @@ def level_order():
     return names
 
 
-def solve_optimal(ocp, chain, scenarios: dict, t_star: float, cfg: dict, seed: int, log):
+def solve_optimal(ocp, chain, scenarios: dict, t_star: float, cfg: dict, seed: int, log,
+                  pool=None):
     """Multi-start every optimised scenario with continuation up, then a downward pass."""
     best: dict = {}
     order = level_order()
@@ -85,7 +87,7 @@ def solve_optimal(ocp, chain, scenarios: dict, t_star: float, cfg: dict, seed: i
             warm.append(best[f"{name}_rom"])
         r = multistart(ocp, chain, n_starts=cfg["starts"], n_screen=cfg["screen"], seed=seed + i,
                        warm=warm, n_verify=cfg["n_verify"], max_N=cfg["max_N"], progress=True,
-                       label=name,
+                       label=name, pool=pool,
                        horizon=t_star, tau_max=sc.tau_max, rom=sc.rom, rate_limit=RATE_LIMIT)
         best[name] = r
         log(f"  {name:<22} {r.cm_speed_final:7.3f} m/s  verified {r.verification['passed']}  "
@@ -122,18 +124,18 @@ def solve_optimal(ocp, chain, scenarios: dict, t_star: float, cfg: dict, seed: i
     return best
 
 
-def solve_contact(chain, free_probe, t_star, cfg, seed, log):
+def solve_contact(chain, free_probe, t_star, cfg, seed, log, pool=None):
     """Free-final-time contact strike: hand at the free strike's hand point at T*,
     arm straight, maximal hand speed, |tau_s| <= 30, |tau_e| <= 15, with ROM."""
     n = chain.n
     xs = free_probe.state_at(t_star)
     target = dynamics_for(chain).kinematics(xs[None, :n], xs[None, n:])["hand"][0]
-    ocp = StrikeOCP(N=cfg["N"])
+    ocp = pool.ocp if pool is not None else StrikeOCP(N=cfg["N"])
     sc = Scenario("contact_elbow_15_rom", "contact", 30.0, 15.0, ROM_RANGE, "hand_speed")
     bounds = (0.5 * t_star, 1.5 * t_star)
     r = multistart(ocp, chain, n_starts=max(cfg["starts"] // 2, 2), seed=seed + 99,
                    n_verify=cfg["n_verify"], max_N=cfg["max_N"], progress=True, label=sc.name,
-                   horizon=bounds,
+                   pool=pool, horizon=bounds,
                    tau_max=sc.tau_max, rom=sc.rom, objective="hand_speed", straight=True,
                    hand_target=target, rate_limit=RATE_LIMIT)
     log(f"  {sc.name:<22} hand {r.hand_speed_final:7.3f} m/s at t_f = {r.horizon:.4f} s "
@@ -219,30 +221,37 @@ def write_report(path, table, metrics, decel, best_name, contact, t_star, cfg, q
                  f"({a['gain_vs_free_pct']:+.1f} %) without ROM, {b['cm_speed_final']:.2f} m/s "
                  f"({b['gain_vs_free_pct']:+.1f} %) with ROM.")
     L += ["", "## Sequence and shoulder reversal", "",
-          "| scenario | t peak alpha' (s) | t peak beta' (s) | proximal-to-distal | shoulder reversal (s) "
-          "| share of time tau_s < 0 | min tau_s (N m) | applied decel. of upper arm from (s) |",
-          "|---|---|---|---|---|---|---|---|"]
+          "| scenario | direction | t peak abs(alpha') (s) | t peak abs(beta') (s) | proximal-to-distal "
+          "| shoulder reversal + to - (s) | share of time tau_s < 0 | min tau_s (N m) "
+          "| active decel. of upper arm from (s) |",
+          "|---|---|---|---|---|---|---|---|---|"]
     for name, m in metrics.items():
-        L.append(f"| {name} | {m['t_peak_alpha_dot']:.4f} | {m['t_peak_beta_dot']:.4f} | "
+        L.append(f"| {name} | {m['direction']} | {m['t_peak_alpha_dot']:.4f} | {m['t_peak_beta_dot']:.4f} | "
                  f"{'yes' if m['proximal_to_distal'] else 'no'} | "
                  f"{m['t_shoulder_reversal']:.4f} | {100 * m['shoulder_negative_fraction']:.0f} % | "
                  f"{m['tau_s_min']:.1f} | {m['t_active_deceleration']:.4f} |")
     seq = [n for n, m in metrics.items() if n != "free" and m["proximal_to_distal"]]
     rev = [n for n, m in metrics.items() if n != "free" and np.isfinite(m["t_shoulder_reversal"])]
+    backward = [n for n, m in metrics.items() if n != "free" and m["direction"] == "backward"]
     L += ["",
           f"- {len(seq)} of {len(metrics) - 1} optimised strikes keep a proximal-to-distal sequence "
           f"(alpha' peaks before beta'): {', '.join(seq) or 'none'}.",
           f"- {len(rev)} of {len(metrics) - 1} reverse the shoulder torque from + to - before the strike: "
           f"{', '.join(rev) or 'none'}. The table gives when and how far (min tau_s); "
-          "'applied decel.' is the first instant after alpha' peaks at which the applied torques' "
-          "induced acceleration of the upper arm is negative while it decelerates (active deceleration).",
+          "'active decel.' is the first instant after the upper arm's angular speed peaks at which it "
+          "decelerates and the applied torques' induced acceleration opposes its motion.",
+          f"- Direction: the objective rewards speed in any direction, and "
+          f"{len(backward)} of {len(metrics) - 1} optima strike backwards (alpha decreasing "
+          f"overall): {', '.join(backward) or 'none'}. "
+          "Peaks are of angular speed |q'| for that reason.",
           "", "## What decelerates the upper arm", ""]
     for name, d in decel.items():
         if not d["mean"]:
-            L.append(f"- {name}: alpha'' never turns negative after its peak.")
+            L.append(f"- {name}: the upper arm does not decelerate after its angular-speed peak.")
             continue
         m, s = d["mean"], d["at_strongest"]
-        L.append(f"- **{name}**: alpha'' < 0 over [{d['span'][0]:.4f}, {d['span'][1]:.4f}] s. Mean "
+        L.append(f"- **{name}**: the upper arm decelerates over "
+                 f"[{d['span'][0]:.4f}, {d['span'][1]:.4f}] s. Mean "
                  f"contributions: applied {m['applied']:+.1f}, motion-dependent {m['motion']:+.1f}, "
                  f"gravity {m['gravity']:+.1f} (total {m['total']:+.1f} rad/s^2). At the strongest "
                  f"deceleration (t = {d['t_strongest']:.4f} s): applied {s['applied']:+.1f}, motion "
@@ -283,7 +292,10 @@ def write_report(path, table, metrics, decel, best_name, contact, t_star, cfg, q
               f"[{bounds[0]:.3f}, {bounds[1]:.3f}] s. Result: hand speed **{r.hand_speed_final:.2f} m/s** "
               f"at t_f = {r.horizon:.4f} s (free strike's hand there: {free['hand_speed_final']:.2f} m/s "
               f"at {t_star:.4f} s); verified: {r.verification['passed']} "
-              f"(re-simulation error {r.verification['resim_rel_error']:.1e}); status {r.status}.", ""]
+              f"(re-simulation error {r.verification['resim_rel_error']:.1e}); status {r.status}."
+              + (" The final time sits at its upper bound: with more time the hand gets faster, so "
+                 "a free-final-time speed objective takes all the time it is given."
+                 if r.horizon >= bounds[1] * (1 - 1e-4) else ""), ""]
     L += ["## Files", "",
           "- `scenarios.csv`: one row per scenario (the contract's columns and more)",
           "- `trajectories/<scenario>.csv`, `interaction/<scenario>.csv`, `starts/<scenario>.csv`",
@@ -299,6 +311,8 @@ def main(argv=None) -> int:
     ap.add_argument("--starts", type=int, default=None, help="starts per scenario")
     ap.add_argument("--seed", type=int, default=2026, help="base seed of the multi-start")
     ap.add_argument("--no-contact", action="store_true", help="skip the contact strike")
+    ap.add_argument("--workers", type=int, default=None,
+                    help="parallel processes for the multi-start (default: all cores)")
     args = ap.parse_args(argv)
     cfg = dict(DEFAULTS["quick" if args.quick else "full"])
     if args.starts is not None:
@@ -317,8 +331,16 @@ def main(argv=None) -> int:
     log(f"  free strike: T* = {t_star:.6f} s, CM speed {free_speed:.3f} m/s")
     scenarios = {s.name: s for s in canonical_scenarios()}
     ocp = StrikeOCP(N=cfg["N"])
-    best = solve_optimal(ocp, chain, scenarios, t_star, cfg, args.seed, log)
-    contact = None if args.no_contact else solve_contact(chain, probe, t_star, cfg, args.seed, log)
+    workers = args.workers or os.cpu_count() or 1
+    cfg["workers"] = workers
+    pool = WorkerPool(ocp, workers) if workers > 1 else None
+    try:
+        best = solve_optimal(ocp, chain, scenarios, t_star, cfg, args.seed, log, pool)
+        contact = None if args.no_contact else solve_contact(chain, probe, t_star, cfg, args.seed,
+                                                             log, pool)
+    finally:
+        if pool is not None:
+            pool.close()
 
     rows = [_row(scenarios["free"], free_sim, free_speed, t_star, "free")]
     trajs = {"free": free_sim}

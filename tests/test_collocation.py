@@ -183,3 +183,27 @@ def test_bad_inputs_raise(strike15):
         StrikeOCP(N=5, solver_options={"max_iters": 10})
     with pytest.raises(ValueError, match="N must be a positive integer"):
         StrikeOCP(N=0)
+
+
+def test_contact_strike_reaches_target():
+    """Free final time, hand at a target, arm straight: the free strike's own end point
+    is reached (hand within 1e-6 m, alpha - beta within 1e-6 rad), with a final time
+    inside its bounds, and the verification passes."""
+    from ocp.dynamics import dynamics_for
+
+    ch = paper_arm()
+    free = simulate(ch, np.linspace(0, 0.5, 501), [30.0, 0.0], X0[:2], events=("straight",))
+    t_star = free.first("straight")
+    xs = free.state_at(t_star)
+    target = dynamics_for(ch).kinematics(xs[None, :2], xs[None, 2:])["hand"][0]
+    ocp = StrikeOCP(N=40)
+    r = ocp.solve(ch, horizon=(0.5 * t_star, 1.5 * t_star), tau_max=(30, 15),
+                  objective="hand_speed", straight=True, hand_target=target, rom=(0.0, 2.6))
+    assert r.success, r.status
+    tr = r.trajectory
+    np.testing.assert_allclose(tr.kin["hand"][-1], target, atol=1e-6)
+    assert abs(tr.relative_angle[-1]) < 1e-6
+    assert 0.5 * t_star - 1e-6 <= r.horizon <= 1.5 * t_star + 1e-6  # IPOPT relaxes bounds by ~1e-8
+    assert r.verification["passed"]
+    # it is at least as fast as the free strike, which is one feasible point
+    assert r.hand_speed_final >= free.hand_speed[np.searchsorted(free.t, t_star)] * 0.99

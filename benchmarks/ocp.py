@@ -1,0 +1,90 @@
+"""Benchmark: the opt_elbow_15 strike OCP, ours versus rockit, in one process.
+
+Problem: the canonical ``opt_elbow_15`` scenario (maximise the squared distal CM
+speed at T*, |tau_s| <= 30, |tau_e| <= 15 N m), single start from the forward
+simulation of the free strike's torques, N = 50 intervals, Radau collocation of
+degree 3, IPOPT with exact Hessian and the same tolerances, the same
+angular-velocity bound (400 rad/s) on both.
+
+Ours: the implicit (Lagrange-residual) transcription of ``ocp.strike``.
+rockit (``rockit-meco``, the CasADi-based OCP toolkit, from the ``bench``
+extra): the same problem written with its ``DirectCollocation`` method and the
+explicit forward dynamics from the same CasADi functions.
+
+Prints build, solve and iteration counts, then a re-solve of our built NLP after
+changing the elbow limit, and the ratio of build + solve times.
+Run: ``make bench`` or ``.venv/bin/python benchmarks/ocp.py``
+"""
+
+import time
+
+import casadi as ca
+import numpy as np
+
+from ocp.dynamics import symbolic_dynamics
+from ocp.model import paper_arm
+from ocp.simulate import simulate
+from ocp.strike import StrikeOCP
+
+N, RATE = 50, 400.0
+chain = paper_arm()
+x0 = np.array([np.pi / 4, 0.0, 0.0, 0.0])
+T = simulate(chain, np.linspace(0, 1, 1001), [30.0, 0.0], x0[:2]).first("straight")
+
+# -- ours ------------------------------------------------------------------
+t0 = time.perf_counter()
+ocp = StrikeOCP(N=N)
+build = time.perf_counter() - t0
+r = ocp.solve(chain, horizon=T, tau_max=(30, 15), rate_limit=RATE, verify=False)
+print(f"ours:   build {build:.3f} s, solve {r.solve_time:.3f} s, {r.iterations} iterations, "
+      f"{r.status}, CM speed {r.cm_speed_final:.3f} m/s")
+r2 = ocp.solve(chain, horizon=T, tau_max=(30, 10), rate_limit=RATE, verify=False, guess=r.w)
+print(f"ours:   re-solve of the built NLP with tau_e_max = 10 N m (warm start from the 15 N m "
+      f"optimum): {r2.solve_time:.3f} s, {r2.iterations} iterations, {r2.status}")
+r3 = ocp.solve(chain, horizon=T, tau_max=(30, 10), rate_limit=RATE, verify=False)
+print(f"ours:   re-solve with tau_e_max = 10 N m from the forward-simulation guess: "
+      f"{r3.solve_time:.3f} s, {r3.iterations} iterations")
+ours_total = build + r.solve_time
+
+# -- rockit ------------------------------------------------------------------
+try:
+    from rockit import DirectCollocation, Ocp
+except ImportError:
+    print("rockit is not installed (pip install -e '.[bench]'); no comparison")
+    raise SystemExit(0) from None
+sym = symbolic_dynamics(2)
+p = chain.param_vector()
+sim = simulate(chain, np.linspace(0, T, N + 1), [30.0, 0.0], x0[:2], events=())
+t0 = time.perf_counter()
+oc = Ocp(T=T)
+q, qd = oc.state(2), oc.state(2)
+us, ue = oc.control(), oc.control()
+oc.set_der(q, qd)
+oc.set_der(qd, sym.forward(q, qd, ca.vertcat(us - ue, ue), p))
+oc.subject_to(oc.at_t0(q) == x0[:2])
+oc.subject_to(oc.at_t0(qd) == x0[2:])
+oc.subject_to(-30 <= (us <= 30))
+oc.subject_to(-15 <= (ue <= 15))
+oc.subject_to(-RATE <= (qd <= RATE))
+v = sym.kinematics(q, qd, p)[2][:, 1]
+oc.add_objective(-1e-2 * oc.at_tf(ca.dot(v, v)))
+tt = np.linspace(0, T, N + 1)
+oc.set_initial(us, 30.0)
+oc.set_initial(ue, 0.0)
+oc.set_initial(q, ca.vertcat(*[ca.interpolant(f"q{i}", "linear", [tt], sim.q[:, i])(oc.t)
+                               for i in range(2)]))
+oc.set_initial(qd, ca.vertcat(*[ca.interpolant(f"qd{i}", "linear", [tt], sim.qd[:, i])(oc.t)
+                                for i in range(2)]))
+opts = ocp.solver_settings.to_casadi()
+oc.solver("ipopt", opts)
+oc.method(DirectCollocation(N=N, degree=3, scheme="radau"))
+t1 = time.perf_counter()
+sol = oc.solve()
+t2 = time.perf_counter()
+_, v2 = sol.sample(ca.dot(v, v), grid="control")
+st = sol.stats
+print(f"rockit: setup {t1 - t0:.3f} s, transcription + solve {t2 - t1:.3f} s, "
+      f"{st['iter_count']} iterations, {st['return_status']}, CM speed {np.sqrt(v2[-1]):.3f} m/s")
+rockit_total = t2 - t0
+print(f"build + solve: ours {ours_total:.3f} s, rockit {rockit_total:.3f} s")
+print(f"ratio ours/rockit = {ours_total / rockit_total:.3f}")
