@@ -193,6 +193,7 @@ def strike_metrics(traj: Trajectory) -> dict:
         none), ``shoulder_negative_fraction`` (share of the time with tau_s < 0),
         ``tau_s_min`` (N m), ``t_elbow_first_positive`` (s), ``rel_angle_min_deg`` and
         ``rel_angle_max_deg`` (extremes of alpha - beta; < 0 is hyperextension),
+        ``joint_angle_end_deg`` (elbow angle at the end, 180 = straight),
         ``active_deceleration`` (the applied torques' contribution to alpha'' is
         negative somewhere after alpha' peaks), ``t_active_deceleration``.
     """
@@ -219,6 +220,7 @@ def strike_metrics(traj: Trajectory) -> dict:
         "tau_s_min": float(tau_s.min()),
         "t_elbow_first_positive": float(t[pos_e[0]]) if pos_e.size else float("nan"),
         "rel_angle_min_deg": float(rel.min()), "rel_angle_max_deg": float(rel.max()),
+        "joint_angle_end_deg": float(traj.joint_angle_deg[-1]),
         "active_deceleration": bool(active.any()),
         "t_active_deceleration": float(t[np.flatnonzero(active)[0]]) if active.any() else float("nan"),
     }

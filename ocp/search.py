@@ -102,7 +102,8 @@ class Progress:
         sys.stderr.flush()
 
 
-def torque_profiles(n_starts: int, N: int, tau_max, seed: int, n_control: int | None = None):
+def torque_profiles(n_starts: int, N: int, tau_max, seed: int, n_control: int | None = None,
+                    max_switches: int = 3, max_levels: int = 6):
     """Seeded torque profiles for the multi-start, with their kinds.
 
     Parameters
@@ -115,6 +116,10 @@ def torque_profiles(n_starts: int, N: int, tau_max, seed: int, n_control: int | 
     seed : int
     n_control : int, optional
         Columns per profile (N for piecewise-constant, N + 1 for linear controls).
+    max_switches : int
+        Most switches of a bang-bang profile (0 to this many, uniformly).
+    max_levels : int
+        Most levels of a random piecewise profile (2 to this many).
 
     Returns
     -------
@@ -136,11 +141,11 @@ def torque_profiles(n_starts: int, N: int, tau_max, seed: int, n_control: int | 
             if tau_max[a] == 0:
                 continue
             if kind == "bang":
-                sw = np.sort(rng.uniform(0, 1, rng.integers(0, 4)))
+                sw = np.sort(rng.uniform(0, 1, rng.integers(0, max_switches + 1)))
                 sign = rng.choice([-1.0, 1.0]) * (-1.0) ** np.searchsorted(sw, s)
                 U[a] = tau_max[a] * sign
             else:
-                levels = rng.uniform(-1, 1, rng.integers(2, 7))
+                levels = rng.uniform(-1, 1, rng.integers(2, max_levels + 1))
                 U[a] = tau_max[a] * levels[np.minimum((s * levels.size).astype(int), levels.size - 1)]
         out.append((kind, U))
     return out
@@ -196,7 +201,8 @@ def distinct_optima(values, rel_tol: float = 1e-3) -> list[float]:
 
 def multistart(ocp: StrikeOCP, chain, *, n_starts: int = 24, seed: int = 0, warm=(),
                n_verify: int = 4, n_screen: int = 0, max_N: int = 400, progress: bool = False,
-               label: str = "", pool: WorkerPool | None = None, **problem) -> StrikeResult:
+               label: str = "", pool: WorkerPool | None = None, max_switches: int = 3,
+               max_levels: int = 6, **problem) -> StrikeResult:
     """Solve a strike problem from many starts and return the best verified optimum.
 
     Parameters
@@ -223,6 +229,8 @@ def multistart(ocp: StrikeOCP, chain, *, n_starts: int = 24, seed: int = 0, warm
         Show a progress bar on stderr.
     max_N : int
         Finest mesh that verification may refine to.
+    max_switches, max_levels : int
+        Shape of the generated profiles (see :func:`torque_profiles`).
     pool : WorkerPool, optional
         Solve the starts in parallel processes (same NLP settings as ``ocp``);
         results are identical to the serial run, in the same order.
@@ -240,12 +248,13 @@ def multistart(ocp: StrikeOCP, chain, *, n_starts: int = 24, seed: int = 0, warm
         raise ValueError(f"n_starts must be >= 1, got {n_starts}")
     tau_max = np.asarray(problem["tau_max"], float)
     nU = ocp.nlp(ocp.N).layout.shapes["U"][1]
-    guesses = [(k, U) for k, U in torque_profiles(n_starts, ocp.N, tau_max, seed, nU)]
+    shape = dict(max_switches=max_switches, max_levels=max_levels)
+    guesses = [(k, U) for k, U in torque_profiles(n_starts, ocp.N, tau_max, seed, nU, **shape)]
     if n_screen > 0 and ocp.control == "constant":
         x0 = np.asarray(problem.get("x0") if problem.get("x0") is not None
                         else [np.pi / 4, 0, 0, 0], float)
         T = float(np.mean(np.atleast_1d(problem["horizon"])))
-        screened_pool = torque_profiles(n_screen + 1, ocp.N, tau_max, seed + 7919, nU)[1:]
+        screened_pool = torque_profiles(n_screen + 1, ocp.N, tau_max, seed + 7919, nU, **shape)[1:]
         sc = screen(chain, x0, T, [U for _, U in screened_pool],
                     problem.get("objective", "cm_speed"), problem.get("rom"))
         n_keep = (2 * (n_starts - 1)) // 3

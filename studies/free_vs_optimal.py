@@ -49,7 +49,7 @@ from ocp.strike import StrikeOCP
 ROOT = Path(__file__).resolve().parents[1]
 RATE_LIMIT = 400.0  # rad/s: never binding at the verified optima (checked per row)
 
-DEFAULTS = {"full": dict(N=50, starts=24, screen=300, down_pass=True, n_verify=4, max_N=400),
+DEFAULTS = {"full": dict(N=50, starts=32, screen=400, down_pass=True, n_verify=4, max_N=400),
             "quick": dict(N=30, starts=3, screen=20, down_pass=False, n_verify=1, max_N=60)}
 
 
@@ -103,24 +103,19 @@ def solve_optimal(ocp, chain, scenarios: dict, t_star: float, cfg: dict, seed: i
             cand = ocp.solve(chain, horizon=t_star, tau_max=sc.tau_max, rom=sc.rom,
                              guess=best[higher], rate_limit=RATE_LIMIT, max_N=cfg["max_N"])
             prev = best[name]
-            if cand.success and cand.verification["passed"] and cand.cost < prev.cost - 1e-9:
-                cand.starts = pd.concat([prev.starts, pd.DataFrame([{
-                    "start": len(prev.starts), "kind": f"down-from-{higher}", "success": True,
-                    "status": cand.status, "speed": cand.cm_speed_final, "cost": cand.cost,
-                    "iterations": cand.iterations, "solve_time_s": cand.solve_time}])],
-                    ignore_index=True)
+            better = cand.success and cand.verification["passed"] and cand.cost < prev.cost - 1e-9
+            row = pd.DataFrame([{"start": len(prev.starts), "kind": f"down-from-{higher}",
+                                 "success": cand.success, "status": cand.status,
+                                 "speed": cand.cm_speed_final, "cost": cand.cost,
+                                 "iterations": cand.iterations, "solve_time_s": cand.solve_time}])
+            kept = cand if better else prev
+            kept.starts = pd.concat([prev.starts, row], ignore_index=True)
+            if better:
                 cand.settings["search"] = dict(prev.settings["search"], improved_by_down_pass=higher)
                 cand.settings["search"]["starts_converged"] += 1
                 log(f"  down pass: {name} {prev.cm_speed_final:.3f} -> {cand.cm_speed_final:.3f} m/s "
                     f"(warm start from {higher})")
                 best[name] = cand
-            else:
-                s = prev.starts
-                prev.starts = pd.concat([s, pd.DataFrame([{
-                    "start": len(s), "kind": f"down-from-{higher}", "success": cand.success,
-                    "status": cand.status, "speed": cand.cm_speed_final, "cost": cand.cost,
-                    "iterations": cand.iterations, "solve_time_s": cand.solve_time}])],
-                    ignore_index=True)
     return best
 
 
@@ -133,7 +128,7 @@ def solve_contact(chain, free_probe, t_star, cfg, seed, log, pool=None):
     ocp = pool.ocp if pool is not None else StrikeOCP(N=cfg["N"])
     sc = Scenario("contact_elbow_15_rom", "contact", 30.0, 15.0, ROM_RANGE, "hand_speed")
     bounds = (0.5 * t_star, 1.5 * t_star)
-    r = multistart(ocp, chain, n_starts=max(cfg["starts"] // 2, 2), seed=seed + 99,
+    r = multistart(ocp, chain, n_starts=max(cfg["starts"] // 4, 2), seed=seed + 99,
                    n_verify=cfg["n_verify"], max_N=cfg["max_N"], progress=True, label=sc.name,
                    pool=pool, horizon=bounds,
                    tau_max=sc.tau_max, rom=sc.rom, objective="hand_speed", straight=True,
@@ -223,13 +218,14 @@ def write_report(path, table, metrics, decel, best_name, contact, t_star, cfg, q
     L += ["", "## Sequence and shoulder reversal", "",
           "| scenario | direction | t peak abs(alpha') (s) | t peak abs(beta') (s) | proximal-to-distal "
           "| shoulder reversal + to - (s) | share of time tau_s < 0 | min tau_s (N m) "
-          "| active decel. of upper arm from (s) |",
-          "|---|---|---|---|---|---|---|---|---|"]
+          "| active decel. of upper arm from (s) | elbow angle at T* (deg) |",
+          "|---|---|---|---|---|---|---|---|---|---|"]
     for name, m in metrics.items():
         L.append(f"| {name} | {m['direction']} | {m['t_peak_alpha_dot']:.4f} | {m['t_peak_beta_dot']:.4f} | "
                  f"{'yes' if m['proximal_to_distal'] else 'no'} | "
                  f"{m['t_shoulder_reversal']:.4f} | {100 * m['shoulder_negative_fraction']:.0f} % | "
-                 f"{m['tau_s_min']:.1f} | {m['t_active_deceleration']:.4f} |")
+                 f"{m['tau_s_min']:.1f} | {m['t_active_deceleration']:.4f} | "
+                 f"{m['joint_angle_end_deg']:.0f} |")
     seq = [n for n, m in metrics.items() if n != "free" and m["proximal_to_distal"]]
     rev = [n for n, m in metrics.items() if n != "free" and np.isfinite(m["t_shoulder_reversal"])]
     backward = [n for n, m in metrics.items() if n != "free" and m["direction"] == "backward"]
@@ -240,6 +236,11 @@ def write_report(path, table, metrics, decel, best_name, contact, t_star, cfg, q
           f"{', '.join(rev) or 'none'}. The table gives when and how far (min tau_s); "
           "'active decel.' is the first instant after the upper arm's angular speed peaks at which it "
           "decelerates and the applied torques' induced acceleration opposes its motion.",
+          "- Straight at the strike? The free strike is straight at T* by construction; the optimised "
+          "strikes with ROM are not: their elbow angle at T* is "
+          + ", ".join(f"{metrics[n]['joint_angle_end_deg']:.0f}" for n in metrics if n.endswith("_rom"))
+          + " deg (free elbow to 30 N m): maximal forearm-CM speed comes with a flexed elbow, the "
+          "forearm swinging about the elbow while the upper arm still turns.",
           f"- Direction: the objective rewards speed in any direction, and "
           f"{len(backward)} of {len(metrics) - 1} optima strike backwards (alpha decreasing "
           f"overall): {', '.join(backward) or 'none'}. "
