@@ -16,15 +16,21 @@ changing the elbow limit, and the ratio of build + solve times.
 Run: ``make bench`` or ``.venv/bin/python benchmarks/ocp.py``
 """
 
+import sys
 import time
+from pathlib import Path
 
-import casadi as ca
-import numpy as np
+# this file is named ocp.py: keep its own folder off the path so `import ocp` finds the package
+_here = Path(__file__).resolve().parent
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _here]
 
-from ocp.dynamics import symbolic_dynamics
-from ocp.model import paper_arm
-from ocp.simulate import simulate
-from ocp.strike import StrikeOCP
+import casadi as ca  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ocp.dynamics import symbolic_dynamics  # noqa: E402
+from ocp.model import paper_arm  # noqa: E402
+from ocp.simulate import simulate  # noqa: E402
+from ocp.strike import StrikeOCP  # noqa: E402
 
 N, RATE = 50, 400.0
 chain = paper_arm()

@@ -61,7 +61,8 @@ class WorkerPool:
         self.ocp = ocp
         self.workers = workers or mp.cpu_count()
         config = dict(n_segments=ocp.n, N=ocp.N, roots=ocp.roots, degree=ocp.degree,
-                      control=ocp.control, solver_options=ocp.solver_settings.to_dict())
+                      control=ocp.control, solver_options=ocp.solver_settings.to_dict(),
+                      derivatives=ocp.derivatives)
         self.executor = ProcessPoolExecutor(self.workers, mp.get_context("fork"),
                                             initializer=_init_worker, initargs=(config,))
 

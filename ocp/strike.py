@@ -176,11 +176,15 @@ class StrikeOCP:
         Torques piecewise constant per interval (default) or piecewise linear.
     solver_options : dict, optional
         :class:`~ocp.transcription.SolverSettings` fields; unknown names raise.
+    derivatives : {"assembled", "symbolic"}
+        How the NLP derivatives are built (see :class:`~ocp.transcription.DirectCollocation`).
     """
 
     def __init__(self, n_segments: int = 2, N: int = 50, roots: str = "radau", degree: int = 3,
-                 control: str = "constant", solver_options: dict | None = None):
+                 control: str = "constant", solver_options: dict | None = None,
+                 derivatives: str = "assembled"):
         self.n = int(n_segments)
+        self.derivatives = derivatives
         self.N, self.roots, self.degree, self.control = int(N), roots, degree, control
         self.solver_settings = SolverSettings.from_options(solver_options)
         self.funcs = strike_functions(self.n)
@@ -192,7 +196,8 @@ class StrikeOCP:
         key = (int(N), bool(free_time))
         if key not in self._nlps:
             self._nlps[key] = DirectCollocation(self.funcs, N, self.roots, self.degree,
-                                                self.control, self.solver_settings, free_time)
+                                                self.control, self.solver_settings, free_time,
+                                                self.derivatives)
         return self._nlps[key]
 
     # -- guesses ------------------------------------------------------------

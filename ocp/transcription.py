@@ -190,6 +190,13 @@ class DirectCollocation:
     free_time : bool
         The horizon ``T`` is a decision variable (bounded at solve time) when True;
         otherwise it is a parameter (a smaller, cheaper NLP for fixed final time).
+    derivatives : {"assembled", "symbolic"}
+        How IPOPT's constraint Jacobian and Lagrangian Hessian are built.
+        ``"symbolic"``: CasADi differentiates the whole NLP as one SX graph.
+        ``"assembled"`` (default): CasADi differentiates *one* interval's collocation
+        equations; the mesh-wide derivatives are that function mapped over the
+        intervals and scattered into the global sparsity (an order of magnitude
+        faster to build, the same numbers; tested against ``"symbolic"``).
 
     Notes
     -----
@@ -200,11 +207,14 @@ class DirectCollocation:
 
     def __init__(self, funcs: OCPFunctions, N: int = 50, roots: str = "radau", degree: int = 3,
                  control: str = "constant", solver: SolverSettings | None = None,
-                 free_time: bool = False):
+                 free_time: bool = False, derivatives: str = "assembled"):
         if not (isinstance(N, (int, np.integer)) and N >= 1):
             raise ValueError(f"N must be a positive integer number of intervals, got {N!r}")
         if control not in ("constant", "linear"):
             raise ValueError(f"control must be 'constant' or 'linear', got {control!r}")
+        if derivatives not in ("assembled", "symbolic"):
+            raise ValueError(f"derivatives must be 'assembled' or 'symbolic', got {derivatives!r}")
+        self.derivatives = derivatives
         t0 = time.perf_counter()
         self.funcs, self.N, self.control = funcs, int(N), control
         self.free_time = bool(free_time)
@@ -220,7 +230,7 @@ class DirectCollocation:
         self.plan = Layout([("x0", (nx,)), ("p", (funcs.np,)), ("target", (funcs.n_target,)),
                             ("weights", (self.n_weights,))]
                            + ([] if self.free_time else [("T", (1,))]))
-        self._build()
+        self._build() if derivatives == "symbolic" else self._build_assembled()
         self.build_time = time.perf_counter() - t0
 
     # -- building ---------------------------------------------------------
@@ -290,6 +300,147 @@ class DirectCollocation:
              + wts[f.n_cost + 2] * ca.sumsqr(dU))
         self.solver = ca.nlpsol("strike", "ipopt", {"x": w, "p": P, "f": J, "g": g},
                                 self.solver_settings.to_casadi())
+        self._eval_g = ca.Function("g", [w, P], [g])
+
+    # -- assembled derivatives -------------------------------------------------
+    def _interval_indices(self) -> np.ndarray:
+        """Indices into ``w`` of each interval's variables, shape (nz, N).
+
+        Rows: ``x_k`` (nx), inner collocation states (nx m), ``x_{k+1}`` (nx), the
+        interval's controls (nu, or 2 nu for linear controls), and ``T`` if free.
+        """
+        L, nx, N, m = self.layout, self.funcs.nx, self.N, self.n_inner
+        nu = self.funcs.nu
+        sX, sXC, sU = L.slices["X"].start, L.slices["XC"].start, L.slices["U"].start
+        k = np.arange(N)
+        rows = [sX + k[None, :] * nx + np.arange(nx)[:, None]]
+        for j in range(m):
+            rows.append(sXC + (k[None, :] * m + j) * nx + np.arange(nx)[:, None])
+        rows.append(sX + (k[None, :] + 1) * nx + np.arange(nx)[:, None])
+        rows.append(sU + k[None, :] * nu + np.arange(nu)[:, None])
+        if self.control == "linear":
+            rows.append(sU + (k[None, :] + 1) * nu + np.arange(nu)[:, None])
+        if self.free_time:
+            rows.append(np.full((1, N), L.slices["T"].start))
+        return np.vstack(rows)
+
+    def _local_function(self):
+        """One interval's equations ``(z, pT) -> (r, effort)``; r = collocation residuals
+        and, without a shared end, the continuity defect."""
+        f, sc = self.funcs, self.scheme
+        nx, nu, d, m = f.nx, f.nu, sc.degree, self.n_inner
+        nu_k = nu if self.control == "constant" else 2 * nu
+        nz = nx * (m + 2) + nu_k + (1 if self.free_time else 0)
+        z = ca.SX.sym("z", nz)
+        pT = ca.SX.sym("pT", f.np + (0 if self.free_time else 1))
+        p = pT[:f.np]
+        T = z[-1] if self.free_time else pT[-1]
+        xk = [z[r * nx:(r + 1) * nx] for r in range(m + 2)]  # x_k, inner..., x_{k+1}
+        uk = z[nx * (m + 2):nx * (m + 2) + nu_k]
+        nodes = xk if self.shared_end else xk[:-1]
+        h = T / self.N
+        res, effort = [], 0
+        for j in range(d):
+            xd = sum(sc.C[r, j] * nodes[r] for r in range(d + 1)) / h
+            tj = sc.tau[j + 1]
+            u = uk if self.control == "constant" else (1 - tj) * uk[:nu] + tj * uk[nu:]
+            res.append(f.residual(nodes[j + 1], xd, u, p))
+            effort += sc.B[j] * h * ca.sumsqr(u)
+        if not self.shared_end:
+            res.append(xk[-1] - sum(sc.D[r] * nodes[r] for r in range(d + 1)))
+        return z, pT, ca.vertcat(*res), effort
+
+    def _build_assembled(self):
+        f, L = self.funcs, self.layout
+        N, nw = self.N, L.size
+        IDX = self._interval_indices()
+        z, pT, r, effort = self._local_function()
+        nr, nz = r.shape[0], z.shape[0]
+        lam_r, lam_e = ca.SX.sym("lam_r", nr), ca.SX.sym("lam_e")
+        Jl = ca.jacobian(r, z)
+        Hl = ca.hessian(ca.dot(lam_r, r) + lam_e * effort, z)[0]
+        jr, jc = Jl.sparsity().get_triplet()
+        hr, hc = Hl.sparsity().get_triplet()
+        keep = [e for e in range(len(hr)) if IDX[hr[e], 0] <= IDX[hc[e], 0]]  # upper triangle
+        G = ca.Function("interval", [z, pT], [r, effort])
+        Jf = ca.Function("interval_jac", [z, pT], [ca.vertcat(*Jl.nonzeros())])
+        Hnz = Hl.nonzeros()
+        Hf = ca.Function("interval_hess", [z, pT, lam_r, lam_e], [ca.vertcat(*[Hnz[e] for e in keep])])
+
+        def scatter(nrow, rows, cols):
+            """Global sparsity of triplets and the 0/1 matrix summing them into its nonzeros."""
+            sp, mapping = ca.Sparsity.triplet(nrow, nw, list(map(int, rows)), list(map(int, cols)),
+                                              True)
+            S = ca.DM(ca.Sparsity.triplet(sp.nnz(), len(mapping), list(mapping),
+                                          list(range(len(mapping)))), 1.0)
+            return sp, S
+
+        k = np.repeat(np.arange(N), len(jr))
+        Jsp, SJ = scatter(nr * N, k * nr + np.tile(jr, N), IDX[np.tile(jc, N), k])
+        hk, hrr, hcc = np.repeat(np.arange(N), len(keep)), np.array(hr)[keep], np.array(hc)[keep]
+        gr, gc = IDX[np.tile(hrr, N), hk], IDX[np.tile(hcc, N), hk]
+        Hsp, SH = scatter(nw, np.minimum(gr, gc), np.maximum(gr, gc))
+
+        # the rest of the NLP is small: differentiate it as SX over the whole w
+        ws, Ps = ca.SX.sym("w", nw), ca.SX.sym("P", self.plan.size)
+        X, XC, U = (L.unpack(ws, k_) for k_ in ("X", "XC", "U"))
+        T = L.unpack(ws, "T") if self.free_time else self.plan.unpack(Ps, "T")
+        x0, p = self.plan.unpack(Ps, "x0"), self.plan.unpack(Ps, "p")
+        target, wts = self.plan.unpack(Ps, "target"), self.plan.unpack(Ps, "weights")
+        pts = ca.horzcat(X, XC)
+        self.n_path_points = pts.shape[1]
+        head = [("initial", X[:, 0] - x0)]
+        tail = []
+        if f.path is not None:
+            tail.append(("path", ca.vec(f.path.map(self.n_path_points)(pts, p))))
+        if f.terminal is not None:
+            tail.append(("terminal", f.terminal(X[:, N], p, target)))
+        dU = U[:, 1:] - U[:, :-1]
+        f_small = (ca.dot(wts[:f.n_cost], f.terminal_cost(X[:, N], p)) + wts[f.n_cost] * T
+                   + wts[f.n_cost + 2] * ca.sumsqr(dU))
+        g_head = ca.vertcat(*[b for _, b in head])
+        g_tail = ca.vertcat(*[b for _, b in tail]) if tail else ca.SX(0, 1)
+        lf_s, lt_s = ca.SX.sym("lam_f"), ca.SX.sym("lam_tail", g_tail.shape[0])
+        lh_s = ca.SX.sym("lam_head", g_head.shape[0])
+        small = ca.Function("small", [ws, Ps],
+                            [f_small, g_head, g_tail, ca.gradient(f_small, ws),
+                             ca.jacobian(g_head, ws), ca.jacobian(g_tail, ws)])
+        small_h = ca.Function("small_hess", [ws, Ps, lf_s, lh_s, lt_s],
+                              [ca.triu(ca.hessian(lf_s * f_small + ca.dot(lh_s, g_head)
+                                                  + ca.dot(lt_s, g_tail), ws)[0])])
+        self.g_layout = Layout([(name, (b.shape[0],)) for name, b in head]
+                               + [("collocation", (nr * N,))]
+                               + [(name, (b.shape[0],)) for name, b in tail])
+
+        # the NLP and its derivatives as MX graphs over mapped interval functions
+        w, P = ca.MX.sym("w", nw), ca.MX.sym("P", self.plan.size)
+        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", self.g_layout.size)
+        Z = ca.reshape(w[IDX.ravel(order="F").tolist()], nz, N)
+        pT_mx = self.plan.unpack(P, "p") if self.free_time else \
+            ca.vertcat(self.plan.unpack(P, "p"), self.plan.unpack(P, "T"))
+        gl = self.g_layout
+        lam_h, lam_t = lam_g[gl.slices["initial"]], lam_g[gl.size - g_tail.shape[0]:]
+        fs, gh, gt, gfs, jh, jt = small(w, P)
+        hs = small_h(w, P, lam_f, lam_h, lam_t)
+        R, E = G.map(N)(Z, pT_mx)
+        w_eff = self.plan.unpack(P, "weights")[f.n_cost + 1]
+        J = fs + w_eff * ca.sum2(E)
+        g = ca.vertcat(gh, ca.vec(R), gt)
+        # gradient of the effort term: scattered like a one-row Jacobian
+        e_grad = ca.Function("effort_grad", [z, pT], [ca.gradient(effort, z)]).map(N)(Z, pT_mx)
+        Sg = ca.DM(ca.Sparsity.triplet(nw, nz * N, IDX.ravel(order="F").tolist(),
+                                       list(range(nz * N))), 1.0)
+        grad = gfs + w_eff * ca.mtimes(Sg, ca.vec(e_grad))
+        Jc = ca.MX(Jsp, ca.mtimes(SJ, ca.vec(Jf.map(N)(Z, pT_mx))))
+        Lam = ca.reshape(lam_g[gl.slices["collocation"]], nr, N)
+        Hc = ca.MX(Hsp, ca.mtimes(SH, ca.vec(Hf.map(N)(Z, pT_mx, Lam, lam_f * w_eff))))
+        opts = dict(self.solver_settings.to_casadi())
+        opts["grad_f"] = ca.Function("nlp_grad_f", [w, P], [J, grad], ["x", "p"], ["f", "grad_f_x"])
+        opts["jac_g"] = ca.Function("nlp_jac_g", [w, P], [g, ca.vertcat(jh, Jc, jt)],
+                                    ["x", "p"], ["g", "jac_g_x"])
+        opts["hess_lag"] = ca.Function("nlp_hess_l", [w, P, lam_f, lam_g], [ca.triu(hs + Hc)],
+                                       ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
+        self.solver = ca.nlpsol("strike", "ipopt", {"x": w, "p": P, "f": J, "g": g}, opts)
         self._eval_g = ca.Function("g", [w, P], [g])
 
     def node_states(self, X: np.ndarray, XC: np.ndarray) -> np.ndarray:

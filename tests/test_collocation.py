@@ -207,3 +207,63 @@ def test_contact_strike_reaches_target():
     assert r.verification["passed"]
     # it is at least as fast as the free strike, which is one feasible point
     assert r.hand_speed_final >= free.hand_speed[np.searchsorted(free.t, t_star)] * 0.99
+
+
+def _row_permutation(nlp_sym, nlp_asm):
+    """Rows of the assembled g in the symbolic NLP's order (they differ for Legendre only,
+    whose continuity rows the assembled NLP keeps with each interval)."""
+    Gs, Ga = nlp_sym.g_layout, nlp_asm.g_layout
+    perm = np.arange(Ga.size)
+    if "continuity" not in Gs.slices:
+        return perm
+    nx, d, N = nlp_sym.funcs.nx, nlp_sym.scheme.degree, nlp_sym.N
+    c0, k0 = Ga.slices["collocation"].start, Gs.slices["continuity"].start
+    for k in range(N):
+        blk = c0 + k * (nx * d + nx)
+        perm[c0 + k * nx * d:c0 + (k + 1) * nx * d] = np.arange(blk, blk + nx * d)
+        perm[k0 + k * nx:k0 + (k + 1) * nx] = np.arange(blk + nx * d, blk + nx * d + nx)
+    return perm
+
+
+@pytest.mark.parametrize("roots", ["radau", "legendre"])
+@pytest.mark.parametrize("control, free", [("constant", False), ("linear", False),
+                                           ("constant", True)])
+def test_assembled_derivatives_equal_symbolic(roots, control, free):
+    """IPOPT's gradient, constraint Jacobian and Lagrangian Hessian assembled from one
+    interval's derivatives equal CasADi's differentiation of the whole NLP, at a random
+    point with every objective weight on (1e-9 relative: the same derivatives, summed
+    in another order)."""
+    funcs = StrikeOCP(N=4).funcs
+    A = DirectCollocation(funcs, 8, roots, 3, control, free_time=free, derivatives="symbolic")
+    B = DirectCollocation(funcs, 8, roots, 3, control, free_time=free, derivatives="assembled")
+    rng = np.random.default_rng(7)
+    w = rng.normal(size=A.layout.size)
+    if free:
+        w[A.layout.slices["T"]] = 0.4
+    P = A.plan.pack({"x0": [0.7, 0.1, 0.0, 0.0], "p": paper_arm().param_vector(),
+                     "weights": [-1e-2, -1e-2, 1.0, 1e-2, 1e-3], "target": [1.0, 0.5],
+                     **({} if free else {"T": 0.356})})
+    perm = _row_permutation(A, B)
+    lam_g = rng.normal(size=A.g_layout.size)
+    lam_g_b = np.empty_like(lam_g)
+    lam_g_b[perm] = lam_g
+    ga = A.solver.get_function("nlp_grad_f")(w, P)[1]
+    gb = B.solver.get_function("nlp_grad_f")(w, P)[1]
+    np.testing.assert_allclose(np.asarray(gb), np.asarray(ga), rtol=1e-9, atol=1e-12)
+    ja = np.asarray(ca.densify(A.solver.get_function("nlp_jac_g")(w, P)[1]))
+    jb = np.asarray(ca.densify(B.solver.get_function("nlp_jac_g")(w, P)[1]))
+    np.testing.assert_allclose(jb[perm], ja, rtol=1e-9, atol=1e-9)
+    ha = np.asarray(ca.densify(A.solver.get_function("nlp_hess_l")(w, P, 1.3, lam_g)))
+    hb = np.asarray(ca.densify(B.solver.get_function("nlp_hess_l")(w, P, 1.3, lam_g_b)))
+    np.testing.assert_allclose(hb, ha, rtol=1e-9, atol=1e-9 * np.abs(ha).max())
+
+
+def test_assembled_and_symbolic_reach_the_same_strike():
+    """Same NLP (Radau), same derivatives: IPOPT takes the same iterations to the same
+    optimum (1e-9 relative)."""
+    out = [StrikeOCP(N=12, derivatives=der).solve(paper_arm(), horizon=0.356, tau_max=(30, 10),
+                                                  rom=(0.0, 2.6), verify=False)
+           for der in ("symbolic", "assembled")]
+    assert out[0].success and out[1].success
+    assert out[0].iterations == out[1].iterations
+    assert out[1].cost == pytest.approx(out[0].cost, rel=1e-9)
