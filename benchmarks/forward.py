@@ -14,8 +14,12 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-from scipy.integrate import solve_ivp
+# benchmarks/ocp.py would shadow the package: keep this folder off the import path
+_here = Path(__file__).resolve().parent
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _here]
+
+import numpy as np  # noqa: E402
+from scipy.integrate import solve_ivp  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from reference import paper_rhs  # noqa: E402

@@ -17,14 +17,18 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
+# benchmarks/ocp.py would shadow the package: keep this folder off the import path
+_here = Path(__file__).resolve().parent
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _here]
 
-from ocp.model import paper_arm
-from ocp.scenarios import PAPER_X0, canonical_scenarios
-from ocp.search import WorkerPool, multistart
-from ocp.simulate import simulate
-from ocp.strike import StrikeOCP
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from ocp.model import paper_arm  # noqa: E402
+from ocp.scenarios import PAPER_X0, canonical_scenarios  # noqa: E402
+from ocp.search import WorkerPool, multistart  # noqa: E402
+from ocp.simulate import simulate  # noqa: E402
+from ocp.strike import StrikeOCP  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
