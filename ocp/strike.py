@@ -18,7 +18,6 @@ CVODES (:meth:`StrikeOCP.verify`); above a tolerance the mesh is refined.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -470,10 +469,3 @@ class StrikeOCP:
             "tolerance": VERIFY_TOL,
         }
         return res.verification
-
-
-def timed(fn, *args, **kwargs):
-    """Call ``fn`` and return (result, wall time in s)."""
-    t0 = time.perf_counter()
-    out = fn(*args, **kwargs)
-    return out, time.perf_counter() - t0

@@ -234,73 +234,51 @@ class DirectCollocation:
         self.build_time = time.perf_counter() - t0
 
     # -- building ---------------------------------------------------------
-    def _interval_function(self) -> ca.Function:
-        """Collocation equations of one interval as an SX function (mapped over the mesh).
-
-        ``(nodes (nx (d+1)), u (nu or 2 nu), p, T) -> (residuals (nx d), continuity (nx),
-        effort)`` with ``h = T / N``; continuity is empty when the end is shared (Radau).
-        """
-        f, sc = self.funcs, self.scheme
-        nx, nu, d = f.nx, f.nu, sc.degree
-        nu_k = nu if self.control == "constant" else 2 * nu
-        nodes = ca.SX.sym("nodes", nx * (d + 1))
-        uk = ca.SX.sym("u", nu_k)
-        p = ca.SX.sym("p", f.np)
-        T = ca.SX.sym("T")
-        h = T / self.N
-        xs = [nodes[r * nx:(r + 1) * nx] for r in range(d + 1)]
-        res, effort = [], 0
-        for j in range(d):
-            xd = sum(sc.C[r, j] * xs[r] for r in range(d + 1)) / h
-            tj = sc.tau[j + 1]
-            u = uk if self.control == "constant" else (1 - tj) * uk[:nu] + tj * uk[nu:]
-            res.append(f.residual(xs[j + 1], xd, u, p))
-            effort += sc.B[j] * h * ca.sumsqr(u)
-        cont = ca.SX(0, 1) if self.shared_end else \
-            sum(sc.D[r] * xs[r] for r in range(d + 1))
-        return ca.Function("interval", [nodes, uk, p, T], [ca.vertcat(*res), cont, effort])
-
-    def _build(self):
-        f, L = self.funcs, self.layout
-        N, m, nx = self.N, self.n_inner, f.nx
-        # SX throughout: the mapped interval function is inlined, so IPOPT's derivative
-        # functions are flat SX graphs (slower to build than MX, much faster to evaluate).
-        w = ca.SX.sym("w", L.size)
-        P = ca.SX.sym("P", self.plan.size)
-        X, XC, U = (L.unpack(w, k) for k in ("X", "XC", "U"))
-        T = L.unpack(w, "T") if self.free_time else self.plan.unpack(P, "T")
-        x0, p = self.plan.unpack(P, "x0"), self.plan.unpack(P, "p")
-        target, wts = self.plan.unpack(P, "target"), self.plan.unpack(P, "weights")
-
-        # node values of every interval as columns: [x_k; inner points; (x_{k+1} if shared)]
-        cols = [X[:, :-1]]
-        if m:
-            cols.append(ca.reshape(XC, nx * m, N))
-        if self.shared_end:
-            cols.append(X[:, 1:])
-        nodes = ca.vertcat(*cols)
-        Uk = U if self.control == "constant" else ca.vertcat(U[:, :-1], U[:, 1:])
-        res, cont, effort = self._interval_function().map(N)(nodes, Uk, p, T)
-        g_blocks = [("initial", X[:, 0] - x0), ("collocation", ca.vec(res))]
-        if not self.shared_end:
-            g_blocks.append(("continuity", ca.vec(X[:, 1:] - cont)))
+    def _small_parts(self, ws, Ps):
+        """The NLP apart from the collocation equations, as SX in ``w`` and ``P``:
+        the objective without the effort term, the initial-state rows (head) and the
+        path and terminal rows (tail)."""
+        f, L, N = self.funcs, self.layout, self.N
+        X, XC, U = (L.unpack(ws, k_) for k_ in ("X", "XC", "U"))
+        T = L.unpack(ws, "T") if self.free_time else self.plan.unpack(Ps, "T")
+        x0, p = self.plan.unpack(Ps, "x0"), self.plan.unpack(Ps, "p")
+        target, wts = self.plan.unpack(Ps, "target"), self.plan.unpack(Ps, "weights")
         pts = ca.horzcat(X, XC)
         self.n_path_points = pts.shape[1]
+        head = [("initial", X[:, 0] - x0)]
+        tail = []
         if f.path is not None:
-            g_blocks.append(("path", ca.vec(f.path.map(self.n_path_points)(pts, p))))
+            tail.append(("path", ca.vec(f.path.map(self.n_path_points)(pts, p))))
         if f.terminal is not None:
-            g_blocks.append(("terminal", f.terminal(X[:, N], p, target)))
-        g = ca.vertcat(*[b for _, b in g_blocks])
-        self.g_layout = Layout([(name, (b.shape[0],)) for name, b in g_blocks])
-
+            tail.append(("terminal", f.terminal(X[:, N], p, target)))
         dU = U[:, 1:] - U[:, :-1]
-        J = (ca.dot(wts[:f.n_cost], f.terminal_cost(X[:, N], p))
-             + wts[f.n_cost] * T
-             + wts[f.n_cost + 1] * ca.sum2(effort)
-             + wts[f.n_cost + 2] * ca.sumsqr(dU))
-        self.solver = ca.nlpsol("strike", "ipopt", {"x": w, "p": P, "f": J, "g": g},
+        f_small = (ca.dot(wts[:f.n_cost], f.terminal_cost(X[:, N], p)) + wts[f.n_cost] * T
+                   + wts[f.n_cost + 2] * ca.sumsqr(dU))
+        return f_small, head, tail
+
+    def _mesh_inputs(self, w, P):
+        """Per-interval variables Z (nz, N) and the parameters pT of the interval function."""
+        IDX = self._interval_indices()
+        Z = ca.reshape(w[IDX.ravel(order="F").tolist()], IDX.shape[0], self.N)
+        p = self.plan.unpack(P, "p")
+        return Z, (p if self.free_time else ca.vertcat(p, self.plan.unpack(P, "T")))
+
+    def _build(self):
+        """Whole-NLP SX graph; CasADi derives IPOPT's derivatives from it."""
+        ws, Ps = ca.SX.sym("w", self.layout.size), ca.SX.sym("P", self.plan.size)
+        f_small, head, tail = self._small_parts(ws, Ps)
+        z, pT, r, effort = self._local_function()
+        Z, pT_s = self._mesh_inputs(ws, Ps)
+        R, E = ca.Function("interval", [z, pT], [r, effort]).map(self.N)(Z, pT_s)
+        w_eff = self.plan.unpack(Ps, "weights")[self.funcs.n_cost + 1]
+        J = f_small + w_eff * ca.sum2(E)
+        g = ca.vertcat(*[b for _, b in head], ca.vec(R), *[b for _, b in tail])
+        self.g_layout = Layout([(name, (b.shape[0],)) for name, b in head]
+                               + [("collocation", (R.numel(),))]
+                               + [(name, (b.shape[0],)) for name, b in tail])
+        self.solver = ca.nlpsol("strike", "ipopt", {"x": ws, "p": Ps, "f": J, "g": g},
                                 self.solver_settings.to_casadi())
-        self._eval_g = ca.Function("g", [w, P], [g])
+        self._eval_g = ca.Function("g", [ws, Ps], [g])
 
     # -- assembled derivatives -------------------------------------------------
     def _interval_indices(self) -> np.ndarray:
@@ -383,21 +361,7 @@ class DirectCollocation:
 
         # the rest of the NLP is small: differentiate it as SX over the whole w
         ws, Ps = ca.SX.sym("w", nw), ca.SX.sym("P", self.plan.size)
-        X, XC, U = (L.unpack(ws, k_) for k_ in ("X", "XC", "U"))
-        T = L.unpack(ws, "T") if self.free_time else self.plan.unpack(Ps, "T")
-        x0, p = self.plan.unpack(Ps, "x0"), self.plan.unpack(Ps, "p")
-        target, wts = self.plan.unpack(Ps, "target"), self.plan.unpack(Ps, "weights")
-        pts = ca.horzcat(X, XC)
-        self.n_path_points = pts.shape[1]
-        head = [("initial", X[:, 0] - x0)]
-        tail = []
-        if f.path is not None:
-            tail.append(("path", ca.vec(f.path.map(self.n_path_points)(pts, p))))
-        if f.terminal is not None:
-            tail.append(("terminal", f.terminal(X[:, N], p, target)))
-        dU = U[:, 1:] - U[:, :-1]
-        f_small = (ca.dot(wts[:f.n_cost], f.terminal_cost(X[:, N], p)) + wts[f.n_cost] * T
-                   + wts[f.n_cost + 2] * ca.sumsqr(dU))
+        f_small, head, tail = self._small_parts(ws, Ps)
         g_head = ca.vertcat(*[b for _, b in head])
         g_tail = ca.vertcat(*[b for _, b in tail]) if tail else ca.SX(0, 1)
         lf_s, lt_s = ca.SX.sym("lam_f"), ca.SX.sym("lam_tail", g_tail.shape[0])
@@ -415,9 +379,7 @@ class DirectCollocation:
         # the NLP and its derivatives as MX graphs over mapped interval functions
         w, P = ca.MX.sym("w", nw), ca.MX.sym("P", self.plan.size)
         lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", self.g_layout.size)
-        Z = ca.reshape(w[IDX.ravel(order="F").tolist()], nz, N)
-        pT_mx = self.plan.unpack(P, "p") if self.free_time else \
-            ca.vertcat(self.plan.unpack(P, "p"), self.plan.unpack(P, "T"))
+        Z, pT_mx = self._mesh_inputs(w, P)
         gl = self.g_layout
         lam_h, lam_t = lam_g[gl.slices["initial"]], lam_g[gl.size - g_tail.shape[0]:]
         fs, gh, gt, gfs, jh, jt = small(w, P)

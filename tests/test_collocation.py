@@ -209,22 +209,6 @@ def test_contact_strike_reaches_target():
     assert r.hand_speed_final >= free.hand_speed[np.searchsorted(free.t, t_star)] * 0.99
 
 
-def _row_permutation(nlp_sym, nlp_asm):
-    """Rows of the assembled g in the symbolic NLP's order (they differ for Legendre only,
-    whose continuity rows the assembled NLP keeps with each interval)."""
-    Gs, Ga = nlp_sym.g_layout, nlp_asm.g_layout
-    perm = np.arange(Ga.size)
-    if "continuity" not in Gs.slices:
-        return perm
-    nx, d, N = nlp_sym.funcs.nx, nlp_sym.scheme.degree, nlp_sym.N
-    c0, k0 = Ga.slices["collocation"].start, Gs.slices["continuity"].start
-    for k in range(N):
-        blk = c0 + k * (nx * d + nx)
-        perm[c0 + k * nx * d:c0 + (k + 1) * nx * d] = np.arange(blk, blk + nx * d)
-        perm[k0 + k * nx:k0 + (k + 1) * nx] = np.arange(blk + nx * d, blk + nx * d + nx)
-    return perm
-
-
 @pytest.mark.parametrize("roots", ["radau", "legendre"])
 @pytest.mark.parametrize("control, free", [("constant", False), ("linear", False),
                                            ("constant", True)])
@@ -243,18 +227,15 @@ def test_assembled_derivatives_equal_symbolic(roots, control, free):
     P = A.plan.pack({"x0": [0.7, 0.1, 0.0, 0.0], "p": paper_arm().param_vector(),
                      "weights": [-1e-2, -1e-2, 1.0, 1e-2, 1e-3], "target": [1.0, 0.5],
                      **({} if free else {"T": 0.356})})
-    perm = _row_permutation(A, B)
     lam_g = rng.normal(size=A.g_layout.size)
-    lam_g_b = np.empty_like(lam_g)
-    lam_g_b[perm] = lam_g
     ga = A.solver.get_function("nlp_grad_f")(w, P)[1]
     gb = B.solver.get_function("nlp_grad_f")(w, P)[1]
     np.testing.assert_allclose(np.asarray(gb), np.asarray(ga), rtol=1e-9, atol=1e-12)
     ja = np.asarray(ca.densify(A.solver.get_function("nlp_jac_g")(w, P)[1]))
     jb = np.asarray(ca.densify(B.solver.get_function("nlp_jac_g")(w, P)[1]))
-    np.testing.assert_allclose(jb[perm], ja, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(jb, ja, rtol=1e-9, atol=1e-9)
     ha = np.asarray(ca.densify(A.solver.get_function("nlp_hess_l")(w, P, 1.3, lam_g)))
-    hb = np.asarray(ca.densify(B.solver.get_function("nlp_hess_l")(w, P, 1.3, lam_g_b)))
+    hb = np.asarray(ca.densify(B.solver.get_function("nlp_hess_l")(w, P, 1.3, lam_g)))
     np.testing.assert_allclose(hb, ha, rtol=1e-9, atol=1e-9 * np.abs(ha).max())
 
 
