@@ -22,7 +22,7 @@ from .inputs import Constant, Piecewise, TimeFunction, as_input
 from .model import Chain
 from .trajectory import Trajectory
 
-__all__ = ["simulate", "SimulationResult", "EVENTS", "ode_function"]
+__all__ = ["simulate", "SimulationResult", "EVENTS"]
 
 def _cm_speed_rate(q, qd, qdd, p):
     """d/dt (|v|^2 / 2) of the distal CM: zero at a local extremum of its speed."""
@@ -59,26 +59,6 @@ def _tau_expression(inp, ab, t, n):
 def _symbols(n):
     return (ca.SX.sym("x", 2 * n + 1), ca.SX.sym("u", 2 * n), ca.SX.sym("t"),
             ca.SX.sym("p", 4 * n + 1))
-
-
-def ode_function(n: int, convention: str = "joint") -> ca.Function:
-    """The ODE ``x' = f(x, u, t, p)`` with ``x = (q, q', W)`` and ``tau = u[:n] + u[n:] t``.
-
-    Parameters
-    ----------
-    n : int
-        Number of segments.
-    convention : {"joint", "segment"}
-        How ``tau`` maps to generalised forces (see :mod:`ocp.actuation`).
-    """
-    return _ode_function(n, check_convention(convention))
-
-
-@lru_cache(maxsize=None)
-def _ode_function(n, convention):
-    x, u, t, p = _symbols(n)
-    xdot = _xdot(n, convention, x, u[:n] + u[n:] * t, p)
-    return ca.Function("ode", [x, u, t, p], [xdot], ["x", "u", "t", "p"], ["xdot"])
 
 
 def _xdot(n, convention, x, tau, p):

@@ -367,11 +367,8 @@ class StrikeOCP:
                                 res.verification["state_rel_dev"]))
             if res.verification["passed"] or not refine or 2 * res.N > max_N:
                 break
-            U = res.torques.T
             N = res.N
-            U = np.repeat(U, 2, axis=1) if self.control == "constant" else \
-                np.vstack([np.interp(np.linspace(0, 1, 2 * N + 1), np.linspace(0, 1, N + 1), row)
-                           for row in U])
+            U = self._resample(res.torques.T, 2 * N + (self.control == "linear"))
             fresh = (2 * N, free) not in self._nlps
             nlp = self.nlp(2 * N, free)
             w0 = self.guess_from_torques(chain, x0, res.horizon, U, 2 * N, free)
@@ -385,6 +382,16 @@ class StrikeOCP:
         res.verification["refinements"] = refinements
         return res
 
+    def _resample(self, U: np.ndarray, nU: int) -> np.ndarray:
+        """Mesh torques (nu, columns) onto a uniform mesh with ``nU`` columns."""
+        if U.shape[1] == nU:
+            return U
+        if self.control == "constant":  # value of the old interval holding each new midpoint
+            mids = (np.arange(nU) + 0.5) / nU
+            return U[:, np.minimum((mids * U.shape[1]).astype(int), U.shape[1] - 1)]
+        s_old, s_new = np.linspace(0, 1, U.shape[1]), np.linspace(0, 1, nU)
+        return np.vstack([np.interp(s_new, s_old, row) for row in U])
+
     def _initial_guess(self, chain, x0, T, tau_max, guess, N, free):
         nlp = self.nlp(N, free)
         nU = nlp.layout.shapes["U"][1]
@@ -393,17 +400,7 @@ class StrikeOCP:
             U[0] = tau_max[0]
             return self.guess_from_torques(chain, x0, T, U, N, free)
         if isinstance(guess, StrikeResult):
-            U = guess.torques.T
-            if U.shape[1] != nU:  # resample onto this mesh
-                s_old = np.linspace(0, 1, U.shape[1] + (self.control == "constant"))
-                s_new = np.linspace(0, 1, nU + (self.control == "constant"))
-                if self.control == "constant":
-                    mids = 0.5 * (s_new[1:] + s_new[:-1])
-                    idx = np.clip(np.searchsorted(s_old, mids) - 1, 0, U.shape[1] - 1)
-                    U = U[:, idx]
-                else:
-                    U = np.vstack([np.interp(s_new, s_old, row) for row in U])
-            U = np.clip(U, -tau_max[:, None], tau_max[:, None])
+            U = np.clip(self._resample(guess.torques.T, nU), -tau_max[:, None], tau_max[:, None])
             return self.guess_from_torques(chain, x0, guess.horizon if free else T, U, N, free)
         guess = np.asarray(guess, dtype=float)
         if guess.ndim == 2:
