@@ -30,7 +30,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from ocp.analysis import deceleration_causes, induced_accelerations, strike_metrics
+from ocp.analysis import deceleration_causes, energy_flow, induced_accelerations, strike_metrics
 from ocp.dynamics import dynamics_for
 from ocp.io import atomic_output_dir, versions, write_json
 from ocp.model import paper_arm
@@ -138,6 +138,17 @@ def solve_contact(chain, free_probe, t_star, cfg, seed, log, pool=None):
     return sc, r, target, bounds
 
 
+def energy_budget(traj) -> dict:
+    """Work of each actuator and the energy passed to the forearm through the elbow, J."""
+    ef = energy_flow(traj)
+    integ = lambda y: float(np.trapezoid(y, ef["t"]))  # noqa: E731
+    fe = ef["forearm_energy"].to_numpy()
+    return {"work_shoulder_J": integ(ef["power_shoulder"]), "work_elbow_J": integ(ef["power_elbow"]),
+            "transfer_to_forearm_J": integ(ef["power_transfer_to_forearm"]),
+            "elbow_work_on_forearm_J": integ(traj.tau[:, 1] * traj.qd[:, 1]),
+            "forearm_energy_gain_J": float(fe[-1] - fe[0])}
+
+
 def _row(sc: Scenario, r, free_speed, t_star, kind):
     if kind == "free":
         return dict(scenario=sc.name, kind="free", objective="none (forward simulation)",
@@ -170,7 +181,7 @@ def _row(sc: Scenario, r, free_speed, t_star, kind):
         success=bool(r.success and r.verification["passed"]))
 
 
-def write_report(path, table, metrics, decel, best_name, contact, t_star, cfg, quick):
+def write_report(path, table, metrics, decel, best_name, contact, t_star, cfg, quick, budgets):
     T = table.set_index("scenario")
     free = T.loc["free"]
     L = ["# Free versus optimised strikes", ""]
@@ -265,7 +276,27 @@ def write_report(path, table, metrics, decel, best_name, contact, t_star, cfg, q
               "the applied shoulder torque pushes the upper arm forward throughout, and the "
               "motion-dependent (velocity) coupling with the accelerating forearm pulls it back — "
               "the answer Sorensen et al. gave for the kick, reproduced here for the arm."]
-    L += ["", "## The search: local optima and the single start", "",
+    L += ["", "## Whip or control: where the forearm's energy comes from", "",
+          "Energy budget from rest to T* (J). The forearm's mechanical energy grows by the elbow "
+          "torque's work on it plus the energy the upper arm passes to it through the elbow's joint "
+          "force ('transfer'): in the free strike all of it is transfer, the whip.", "",
+          "| scenario | shoulder work | elbow work | elbow torque's work on the forearm | "
+          "transfer through the joint | forearm energy gain | transfer share |",
+          "|---|---|---|---|---|---|---|"]
+    for name, b in budgets.items():
+        gain = b["forearm_energy_gain_J"]
+        share = b["transfer_to_forearm_J"] / gain if gain else np.nan
+        L.append(f"| {name} | {b['work_shoulder_J']:.1f} | {b['work_elbow_J']:.1f} | "
+                 f"{b['elbow_work_on_forearm_J']:.1f} | {b['transfer_to_forearm_J']:.1f} | "
+                 f"{b['forearm_energy_gain_J']:.1f} | {100 * share:.0f} % |")
+    shares = {n: b["transfer_to_forearm_J"] / b["forearm_energy_gain_J"] for n, b in budgets.items()
+              if b["forearm_energy_gain_J"]}
+    rom_sh = [f"{100 * shares[n]:.0f} %" for n in level_order() if n.endswith("_rom") and n in shares]
+    L += ["", "Within the range of motion the transfer through the joint supplies "
+          f"{', '.join(rom_sh)} of the forearm's energy gain (free elbow, 5, 10, 15, 30 N m): the "
+          "whip of the chain stays the main source until the elbow torque is as strong as the "
+          "shoulder's; the elbow torque mainly times and shapes the transfer.",
+          "", "## The search: local optima and the single start", "",
           "| scenario | distinct optima | single start from the forward-simulation guess (m/s) | "
           "shortfall vs best |", "|---|---|---|---|"]
     for name, r in T.iterrows():
@@ -299,7 +330,8 @@ def write_report(path, table, metrics, decel, best_name, contact, t_star, cfg, q
                  if r.horizon >= bounds[1] * (1 - 1e-4) else ""), ""]
     L += ["## Files", "",
           "- `scenarios.csv`: one row per scenario (the contract's columns and more)",
-          "- `trajectories/<scenario>.csv`, `interaction/<scenario>.csv`, `starts/<scenario>.csv`",
+          "- `trajectories/<scenario>.csv`, `interaction/<scenario>.csv`, `starts/<scenario>.csv`, "
+          "`energy/<scenario>.csv` (actuator powers, forearm energy and the transfer through the elbow)",
           "- `histories.png`, `histories_rom.png`, `torques.png`, `sticks.png`, `speed_bars.png`, "
           "`interaction.png`", "- `summary.json`: settings, seeds, package versions"]
     path.write_text("\n".join(L) + "\n")
@@ -355,11 +387,12 @@ def main(argv=None) -> int:
     metrics = {n: strike_metrics(tr) for n, tr in trajs.items()}
     best_name = max(level_order(), key=lambda n: best[n].cm_speed_final if n.endswith("_rom") else -1)
     decel = {n: deceleration_causes(trajs[n]) for n in ("free", "opt_free_elbow_rom", best_name)}
+    budgets = {n: energy_budget(tr) for n, tr in trajs.items()}
     for col in ("t_peak_alpha_dot", "t_peak_beta_dot", "t_shoulder_reversal", "tau_s_min"):
         table[col] = [metrics.get(n, {}).get(col, np.nan) for n in table["scenario"]]
 
     with atomic_output_dir(args.out) as tmp:
-        for sub in ("trajectories", "interaction", "starts"):
+        for sub in ("trajectories", "interaction", "starts", "energy"):
             (tmp / sub).mkdir()
         table.to_csv(tmp / "scenarios.csv", index=False)
         all_trajs = dict(trajs)
@@ -368,6 +401,7 @@ def main(argv=None) -> int:
         for name, tr in all_trajs.items():
             tr.to_dataframe().to_csv(tmp / "trajectories" / f"{name}.csv", index=False)
             induced_accelerations(tr).to_csv(tmp / "interaction" / f"{name}.csv", index=False)
+            energy_flow(tr).to_csv(tmp / "energy" / f"{name}.csv", index=False)
         for name, r in best.items():
             r.starts.to_csv(tmp / "starts" / f"{name}.csv", index=False)
         if contact is not None:
@@ -398,7 +432,7 @@ def main(argv=None) -> int:
             fig.savefig(tmp / fname, dpi=dpi)
             plt.close(fig)
         write_report(tmp / "report.md", table, metrics, decel, best_name, contact, t_star, cfg,
-                     args.quick)
+                     args.quick, budgets)
         write_json(tmp / "summary.json", {
             "study": "free_vs_optimal", "quick": args.quick, "t_star": t_star,
             "free_cm_speed": free_speed, "search": cfg, "seed": args.seed,
@@ -409,7 +443,8 @@ def main(argv=None) -> int:
             "scenarios": {n: best[n].settings for n in best},
             "contact": None if contact is None else {**contact[1].settings,
                                                      "target_m": list(contact[2])},
-            "metrics": metrics, "deceleration": decel, "versions": versions(),
+            "metrics": metrics, "deceleration": decel, "energy_budget": budgets,
+            "versions": versions(),
         })
     log(f"wrote {args.out} in {time.perf_counter() - t0:.1f} s")
     return 0
