@@ -294,8 +294,8 @@ def write_report(path, table, metrics, decel, best_name, contact, t_star, cfg, q
     rom_sh = [f"{100 * shares[n]:.0f} %" for n in level_order() if n.endswith("_rom") and n in shares]
     L += ["", "Within the range of motion the transfer through the joint supplies "
           f"{', '.join(rom_sh)} of the forearm's energy gain (free elbow, 5, 10, 15, 30 N m): the "
-          "whip of the chain stays the main source until the elbow torque is as strong as the "
-          "shoulder's; the elbow torque mainly times and shapes the transfer.",
+          "share of the whip in the forearm's energy falls as the elbow limit grows; the rest is the "
+          "elbow torque's own work on the forearm.",
           "", "## The search: local optima and the single start", "",
           "| scenario | distinct optima | single start from the forward-simulation guess (m/s) | "
           "shortfall vs best |", "|---|---|---|---|"]
