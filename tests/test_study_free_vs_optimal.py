@@ -48,6 +48,8 @@ def test_trajectory_and_interaction_files(out):
         tr = pd.read_csv(out / "trajectories" / f"{name}.csv")
         assert list(tr.columns) == CONTRACT_COLUMNS
         assert np.all(np.diff(tr["t"]) > 0)
+        en = pd.read_csv(out / "energy" / f"{name}.csv")
+        assert {"power_shoulder", "power_elbow", "power_transfer_to_forearm"} <= set(en.columns)
         ia = pd.read_csv(out / "interaction" / f"{name}.csv")
         for seg in ("alpha", "beta"):
             cols = [f"{seg}_ddot_{p}" for p in ("total", "applied", "motion", "gravity")]
@@ -62,5 +64,5 @@ def test_figures_and_report(out):
         assert (out / f).stat().st_size > 0, f
     text = (out / "report.md").read_text()
     for heading in ("How much faster", "Sequence and shoulder reversal", "What decelerates",
-                    "local optima", "range of motion costs"):
+                    "Whip or control", "local optima", "range of motion costs"):
         assert heading in text
