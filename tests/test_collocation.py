@@ -84,6 +84,11 @@ def test_nlp_reproduces_paper_forward_simulation():
                        rtol=1e-12, atol=1e-12)
         assert np.abs(sol.X[:2].T - ref.q).max() < tol
         assert np.abs(sol.X[2:].T - ref.qd).max() < 100 * tol
+        # the collocation and initial-state rows of g hold at the solution (IPOPT tol 1e-8)
+        nlp = ocp.nlp(N)
+        g = nlp.constraint_violation(sol.w, X0, paper_arm().param_vector(), T=T)
+        for block in ("initial", "collocation"):
+            assert np.abs(g[nlp.g_layout.slices[block]]).max() < 1e-7
 
 
 def test_minimum_time_double_integrator():
