@@ -293,8 +293,8 @@ def write_report(path, table, metrics, decel, best_name, contact, t_star, cfg, q
               if b["forearm_energy_gain_J"]}
     rom_sh = [f"{100 * shares[n]:.0f} %" for n in level_order() if n.endswith("_rom") and n in shares]
     L += ["", "Within the range of motion the transfer through the joint supplies "
-          f"{', '.join(rom_sh)} of the forearm's energy gain (free elbow, 5, 10, 15, 30 N m): the "
-          "share of the whip in the forearm's energy falls as the elbow limit grows; the rest is the "
+          f"{', '.join(rom_sh)} of the forearm's energy gain (free elbow, 5, 10, 15, 30 N m), from "
+          f"{rom_sh[0]} with a free elbow to {rom_sh[-1]} at the largest elbow limit; the rest is the "
           "elbow torque's own work on the forearm.",
           "", "## The search: local optima and the single start", "",
           "| scenario | distinct optima | single start from the forward-simulation guess (m/s) | "
