@@ -124,6 +124,9 @@ def write_report(path: Path, main: dict, alt: dict, reading: str, alt_reading: s
     gap = k["nearest_cm_speed_peak_t"] - k["t_first_straight"]
     deficit = 100 * (1 - k["cm_speed_at_first_straight"] / k["nearest_cm_speed_peak"])
     parts = k["alpha_ddot_parts_near_straight"]
+    reversed_note = (", and the upper arm is turning backwards despite the +30 N m moment: the "
+                     "forearm's whip has stopped and reversed it"
+                     if k["alpha_dot_at_first_straight"] < 0 else "")
     dspan, dparts = k["proximal_deceleration_span"], k["proximal_deceleration_mean_parts"]
     rel_res = k["max_work_energy_residual"] / k["max_work"]
     flex, ext = tr["flexion_peaks_deg"], tr["extension_peaks_deg"]
@@ -216,7 +219,7 @@ def write_report(path: Path, main: dict, alt: dict, reading: str, alt_reading: s
         "which the optimisation study adds as a constraint.",
         f"- **Upper arm at the straight instant.** alpha' = {k['alpha_dot_at_first_straight']:.2f} "
         f"rad/s, beta' = {k['beta_dot_at_first_straight']:.2f} rad/s: the forearm overtakes the "
-        f"upper arm there. Near T* (t = {k['t_sample_near_straight']:.3f} s) the upper arm's "
+        f"upper arm there{reversed_note}. Near T* (t = {k['t_sample_near_straight']:.3f} s) the upper arm's "
         f"acceleration is {k['alpha_ddot_sample_near_straight']:.1f} rad/s^2, of which the "
         f"applied moment gives {parts['applied']:+.1f}, the motion-dependent (velocity) "
         f"terms {parts['motion']:+.1f} and gravity {parts['gravity']:+.1f} rad/s^2.",
