@@ -341,9 +341,11 @@ class DirectCollocation:
         hr, hc = Hl.sparsity().get_triplet()
         keep = [e for e in range(len(hr)) if IDX[hr[e], 0] <= IDX[hc[e], 0]]  # upper triangle
         G = ca.Function("interval", [z, pT], [r, effort])
-        Jf = ca.Function("interval_jac", [z, pT], [ca.vertcat(*Jl.nonzeros())])
+        # residuals and their Jacobian's nonzeros in one function: one map call gives both
+        Jf = ca.Function("interval_jac", [z, pT], [r, ca.cse(ca.vertcat(*Jl.nonzeros()))])
         Hnz = Hl.nonzeros()
-        Hf = ca.Function("interval_hess", [z, pT, lam_r, lam_e], [ca.vertcat(*[Hnz[e] for e in keep])])
+        Hf = ca.Function("interval_hess", [z, pT, lam_r, lam_e],
+                         [ca.cse(ca.vertcat(*[Hnz[e] for e in keep]))])
 
         def scatter(nrow, rows, cols):
             """Global sparsity of triplets and the 0/1 matrix summing them into its nonzeros."""
@@ -393,12 +395,14 @@ class DirectCollocation:
         Sg = ca.DM(ca.Sparsity.triplet(nw, nz * N, IDX.ravel(order="F").tolist(),
                                        list(range(nz * N))), 1.0)
         grad = gfs + w_eff * ca.mtimes(Sg, ca.vec(e_grad))
-        Jc = ca.MX(Jsp, ca.mtimes(SJ, ca.vec(Jf.map(N)(Z, pT_mx))))
+        R_j, Jnz = Jf.map(N)(Z, pT_mx)
+        Jc = ca.MX(Jsp, ca.mtimes(SJ, ca.vec(Jnz)))
         Lam = ca.reshape(lam_g[gl.slices["collocation"]], nr, N)
         Hc = ca.MX(Hsp, ca.mtimes(SH, ca.vec(Hf.map(N)(Z, pT_mx, Lam, lam_f * w_eff))))
         opts = dict(self.solver_settings.to_casadi())
         opts["grad_f"] = ca.Function("nlp_grad_f", [w, P], [J, grad], ["x", "p"], ["f", "grad_f_x"])
-        opts["jac_g"] = ca.Function("nlp_jac_g", [w, P], [g, ca.vertcat(jh, Jc, jt)],
+        opts["jac_g"] = ca.Function("nlp_jac_g", [w, P], [ca.vertcat(gh, ca.vec(R_j), gt),
+                                                          ca.vertcat(jh, Jc, jt)],
                                     ["x", "p"], ["g", "jac_g_x"])
         opts["hess_lag"] = ca.Function("nlp_hess_l", [w, P, lam_f, lam_g], [ca.triu(hs + Hc)],
                                        ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
