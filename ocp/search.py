@@ -58,7 +58,6 @@ class WorkerPool:
     """
 
     def __init__(self, ocp: StrikeOCP, workers: int | None = None):
-        self.ocp = ocp
         self.workers = workers or mp.cpu_count()
         config = dict(n_segments=ocp.n, N=ocp.N, roots=ocp.roots, degree=ocp.degree,
                       control=ocp.control, solver_options=ocp.solver_settings.to_dict(),

@@ -119,13 +119,12 @@ def solve_optimal(ocp, chain, scenarios: dict, t_star: float, cfg: dict, seed: i
     return best
 
 
-def solve_contact(chain, free_probe, t_star, cfg, seed, log, pool=None):
+def solve_contact(ocp, chain, free_probe, t_star, cfg, seed, log, pool=None):
     """Free-final-time contact strike: hand at the free strike's hand point at T*,
     arm straight, maximal hand speed, |tau_s| <= 30, |tau_e| <= 15, with ROM."""
     n = chain.n
     xs = free_probe.state_at(t_star)
     target = dynamics_for(chain).kinematics(xs[None, :n], xs[None, n:])["hand"][0]
-    ocp = pool.ocp if pool is not None else StrikeOCP(N=cfg["N"])
     sc = Scenario("contact_elbow_15_rom", "contact", 30.0, 15.0, ROM_RANGE, "hand_speed")
     bounds = (0.5 * t_star, 1.5 * t_star)
     r = multistart(ocp, chain, n_starts=max(cfg["starts"] // 4, 2), seed=seed + 99,
@@ -369,8 +368,8 @@ def main(argv=None) -> int:
     pool = WorkerPool(ocp, workers) if workers > 1 else None
     try:
         best = solve_optimal(ocp, chain, scenarios, t_star, cfg, args.seed, log, pool)
-        contact = None if args.no_contact else solve_contact(chain, probe, t_star, cfg, args.seed,
-                                                             log, pool)
+        contact = None if args.no_contact else solve_contact(ocp, chain, probe, t_star, cfg,
+                                                             args.seed, log, pool)
     finally:
         if pool is not None:
             pool.close()
