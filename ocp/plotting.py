@@ -68,21 +68,19 @@ def paper_fig3(traj: Trajectory, straight_times, title_suffix: str = ""):
     fig, axs = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
     names = traj.chain.coordinate_names
     labels = {"alpha": "alpha (proximal)", "beta": "beta (distal)"}
-    ax = axs[0, 0]
-    for i, nm in enumerate(names):
-        ax.plot(traj.t, traj.q[:, i], label=labels.get(nm, nm))
-    ax.set_ylabel("segment angle (rad)")
-    ax.set_title("(a) segment angles from the horizontal")
+    panels = {(0, 0): (traj.q, "segment angle (rad)", "(a) segment angles from the horizontal"),
+              (1, 0): (traj.qd, "angular velocity (rad/s)", "(c) segment angular velocities")}
+    for (r, c), (data, ylabel, title) in panels.items():
+        ax = axs[r, c]
+        for i, nm in enumerate(names):
+            ax.plot(traj.t, data[:, i], label=labels.get(nm, nm))
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
     ax = axs[0, 1]
     ax.plot(traj.t, traj.cm_speed, color="k", label="distal CM")
     ax.plot(traj.t, traj.hand_speed, color="0.6", lw=0.8, label="hand (endpoint)")
     ax.set_ylabel("speed (m/s)")
     ax.set_title("(b) velocity of the CM of the distal segment")
-    ax = axs[1, 0]
-    for i, nm in enumerate(names):
-        ax.plot(traj.t, traj.qd[:, i], label=labels.get(nm, nm))
-    ax.set_ylabel("angular velocity (rad/s)")
-    ax.set_title("(c) segment angular velocities")
     ax = axs[1, 1]
     ax.plot(traj.t, traj.joint_angle_deg, color="tab:purple", label="elbow")
     ax.axhline(180, color="0.5", lw=0.8, ls="--", label="straight (180 deg)")

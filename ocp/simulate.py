@@ -132,13 +132,10 @@ class SimulationResult(Trajectory):
         integrator's own solution.
     settings : dict
         Integrator, tolerances, input kind and convention used.
-    x_final : ndarray, shape (2 n + 1,)
-        State ``(q, q', W)`` at the last output time.
     """
 
     events: dict = field(default_factory=dict)
     settings: dict = field(default_factory=dict)
-    x_final: np.ndarray | None = None
 
     def first(self, event: str) -> float:
         """First time of ``event``, s; NaN when it did not occur."""
@@ -287,7 +284,7 @@ def simulate(
     traj = Trajectory.from_states(chain, t, X[:n, out_idx].T, X[n:2 * n, out_idx].T,
                                   to_joint(tau_in, convention), work=X[2 * n, out_idx],
                                   convention=convention)
-    res = SimulationResult(**traj.__dict__, events=found, x_final=X[:, -1].copy(), settings={
+    res = SimulationResult(**traj.__dict__, events=found, settings={
         "integrator": "cvodes", "method": method, "rtol": rtol, "atol": atol,
         "max_num_steps": max_num_steps, "input": type(inp).__name__, "convention": convention,
         "event_tolerance_s": _EVENT_TOL,
