@@ -179,6 +179,9 @@ class NLPSolution:
     T: float
     w: np.ndarray = field(repr=False)
     lam_g: np.ndarray = field(repr=False)
+    #: multipliers of the variable bounds (IPOPT's, (nw,)) and of the parameters (P, packed)
+    lam_x: np.ndarray | None = field(default=None, repr=False)
+    lam_p: np.ndarray | None = field(default=None, repr=False)
 
 
 class DirectCollocation:
@@ -537,7 +540,8 @@ class DirectCollocation:
             objective=float(sol["f"]), X=L.unpack(w, "X"), XC=L.unpack(w, "XC"),
             U=L.unpack(w, "U"), T=float(L.unpack(w, "T")[0]) if self.free_time else float(T_lb),
             w=w,
-            lam_g=np.asarray(sol["lam_g"]).ravel())
+            lam_g=np.asarray(sol["lam_g"]).ravel(),
+            lam_x=np.asarray(sol["lam_x"]).ravel(), lam_p=np.asarray(sol["lam_p"]).ravel())
 
     def constraint_violation(self, w, x0, p, weights=None, target=None, T=None) -> np.ndarray:
         """Constraint values ``g(w)`` (for tests and diagnostics); ``T`` for fixed time."""
