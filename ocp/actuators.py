@@ -21,9 +21,11 @@ generator shortens when ``theta_j' > 0``, the negative one when
 ``theta_j' < 0``. For the arm (docs/conventions.md): a positive elbow torque
 drives ``alpha - beta`` down, i.e. it **extends** the elbow, so the elbow's
 positive generator is the extensor group; a positive shoulder torque turns the
-upper arm towards increasing ``alpha``, forward and up over the shoulder in
-the paper's overarm strike (the subject facing +x), so the shoulder's positive
-generator is the flexor group. At the wrist of the three-segment arm
+upper arm towards increasing ``alpha``: with the subject facing +x (hanging is
+``alpha = 3 pi/2``, forward horizontal ``pi``, overhead ``pi/2``) forward
+flexion *decreases* alpha, so the forward-and-down swing of an overarm strike
+from overhead is shoulder **extension** and the shoulder's positive generator is
+the extensor group. At the wrist of the three-segment arm
 (``theta_3 = q3 - q2``) a positive torque drives ``q2 - q3`` down, which with the
 forearm supinated (:func:`ocp.model.human_rom`'s default: wrist flexion is
 ``q2 - q3 > 0``) is **extension**, so the wrist's positive generator is the
@@ -127,7 +129,7 @@ _TINY = 1e-12
 
 #: Which anatomical direction the positive generator of each arm joint is (see module docstring);
 #: the wrist's with the forearm supinated, as :func:`ocp.model.human_rom` by default.
-POSITIVE_LABELS = {"shoulder": "flexion", "elbow": "extension", "wrist": "extension"}
+POSITIVE_LABELS = {"shoulder": "extension", "elbow": "extension", "wrist": "extension"}
 #: Forearm postures of the wrist's sign convention (:func:`ocp.model.human_rom`): pronated swaps it.
 _FOREARMS = ("supinated", "pronated")
 _LABELS = ("flexion", "extension")
@@ -411,7 +413,7 @@ class JointActuator:
         The generator pulling towards increasing theta_j and the one pulling towards decreasing.
     positive_label : {"extension", "flexion"}
         The anatomical direction of the positive generator; the negative one is the other.
-        For this arm: ``"extension"`` at the elbow, ``"flexion"`` at the shoulder
+        For this arm: ``"extension"`` at the elbow and at the shoulder
         (:data:`POSITIVE_LABELS`).
     """
 

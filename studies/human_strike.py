@@ -720,7 +720,7 @@ def alexander_chain_and_actuators(smoothing: float = 0.01):
 
     # the negative generators are absent in the model (torques >= 0): a token 1e-9 M g s
     act = ArmActuators([
-        JointActuator("shoulder", gen("shoulder", P["T_max"]), gen("shoulder (absent)", 1e-9), "flexion"),
+        JointActuator("shoulder", gen("shoulder", P["T_max"]), gen("shoulder (absent)", 1e-9), "extension"),
         JointActuator("elbow", gen("elbow", P["T_max"]), gen("elbow (absent)", 1e-9), "extension")])
     return chain, act
 
@@ -1415,16 +1415,13 @@ def write_report(path: Path, table: pd.DataFrame, alex: dict, cfg: dict, args, w
           "the package at smoothing 0.001 and 1.5 % at the default smoothing (about 1.3 x the "
           "smoothing, as measured).", ""]
     # conventions and limits
-    L += ["## A note on the shoulder's label", "",
-          "The package labels the shoulder's positive generator 'flexion' (docs/actuators.md); it "
-          "is the one that swings this arm forward from overhead, and the study calls it the "
-          "shoulder's agonist. Anatomically, bringing the raised arm forward and down from 170 deg "
-          "of flexion is shoulder *extension*: with the subject facing +x, hanging is alpha = "
-          "3 pi/2 and forward flexion decreases alpha. The default table's shoulder-flexion "
-          f"strength ({acts['shoulder_pos_tau']:.1f} N m for the male arm) therefore drives a motion "
-          f"that the extensors ({acts['shoulder_neg_tau']:.1f} N m) would perform; the numbers here "
-          "follow the package's convention, and the convention should be checked by the actuators' "
-          "owner.", "",
+    L += ["## The shoulder's agonist", "",
+          "The forward-and-down swing from 170 deg of flexion is shoulder *extension* (with the "
+          "subject facing +x, hanging is alpha = 3 pi/2 and forward flexion decreases alpha), so "
+          "the shoulder's agonist here is its extensor group "
+          f"({acts['shoulder_pos_tau']:.1f} N m isometric for the male arm; the flexors, "
+          f"{acts['shoulder_neg_tau']:.1f} N m, oppose the swing). docs/actuators.md gives the "
+          "label of every joint's positive generator and the test that checks it.", "",
           "## Limits", "",
           "- Planar: flexion/extension in one sagittal plane; no shoulder internal rotation, "
           "horizontal adduction, pronation or wrist ulnar deviation, which carry much of a real "
@@ -1548,8 +1545,8 @@ def main(argv=None) -> int:
     table = table[[c for c in table.columns if c != "message"] + ["message"]]  # 3-segment columns too
     m_act = muscle_actuators("male", 2)
     mv = m_act.unpack(m_act.default_params())
-    acts = {"elbow_wmax": mv["elbow.extension.w_max"], "shoulder_pos_tau": mv["shoulder.flexion.tau_iso"],
-            "shoulder_neg_tau": mv["shoulder.extension.tau_iso"]}
+    acts = {"elbow_wmax": mv["elbow.extension.w_max"], "shoulder_pos_tau": mv["shoulder.extension.tau_iso"],
+            "shoulder_neg_tau": mv["shoulder.flexion.tau_iso"]}
 
     log("analysed every strategy; writing")
     with atomic_output_dir(out) as tmp:

@@ -148,7 +148,12 @@ def test_strength_changes_without_rebuilding(arm):
     prob = StrikeProblem(arm, horizon=0.2, actuators=act, objective="hand_speed", x0=X0)
     weak = ocp.solve(prob)
     nlp = ocp.nlp(20)
-    fast0 = ocp.solve(prob.replace(actuators=strong), guess=weak, N=weak.N, verify=False)
+    # the weak optimum's controls with the extensors' activation / 1.5: the strong arm then
+    # moves exactly as the weak one did, a feasible start at the weak speed (a local solve from
+    # the weak controls unscaled can end at a slower local optimum)
+    U = weak.torques.T.copy()
+    U[act.control_names.index("elbow.extension.a")] /= 1.5
+    fast0 = ocp.solve(prob.replace(actuators=strong), guess=U, N=weak.N, verify=False)
     assert ocp.nlp(20) is nlp and fast0.build_time == 0.0  # the built NLP, new parameters
     fast = ocp.refine(fast0)
     assert weak.success and fast.success and fast.speed_final > weak.speed_final

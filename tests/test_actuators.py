@@ -340,20 +340,39 @@ def test_generator_signs_and_shortening_velocities():
 
 def test_arm_labels_follow_the_mechanics():
     """The default labels do what they say on the paper's arm without gravity, from rest:
-    elbow extensors alone drive alpha - beta down (extension, docs/conventions.md), shoulder
-    flexors alone drive alpha up (forward over the shoulder in the overarm strike).
+    elbow extensors alone drive alpha - beta down (extension, docs/conventions.md). At the
+    shoulder the check is anatomical and geometric, independent of the angle convention: with
+    the subject facing +x, shoulder flexion raises the hanging arm *forward* (the elbow moves
+    to +x), extension swings it backward; and from overhead, extension brings it forward and
+    down. So a positive shoulder torque (alpha up, the overarm forward swing) is extension.
     """
-    assert POSITIVE_LABELS == {"shoulder": "flexion", "elbow": "extension", "wrist": "extension"}
+    assert POSITIVE_LABELS == {"shoulder": "extension", "elbow": "extension", "wrist": "extension"}
     acts = default_arm_actuators(activation="direct")
-    assert acts.control_names == ("shoulder.flexion.a", "shoulder.extension.a",
+    assert acts.control_names == ("shoulder.extension.a", "shoulder.flexion.a",
                                   "elbow.extension.a", "elbow.flexion.a")
-    dyn = dynamics_for(paper_arm(g=0.0))
-    q, qd = np.array([np.pi / 4, 0.0]), np.zeros(2)
+    arm = paper_arm(g=0.0)
+    dyn = dynamics_for(arm)
     p = acts.default_params()
+    L1 = arm.lengths[0]
+    elbow_x = lambda q1: -L1 * np.cos(q1)  # noqa: E731  elbow = L1 (-cos q1, sin q1), facing +x
+    h = 1e-3  # s: a short step from rest, q1(h) = q1 + qdd h^2 / 2
+    for q1, joint_dir in ((1.5 * np.pi, "hanging"), (0.5 * np.pi, "overhead")):
+        q, qd = np.array([q1, q1]), np.zeros(2)
+        for u, label in (([1, 0, 0, 0], "extension"), ([0, 1, 0, 0], "flexion")):
+            assert acts.control_names[u.index(1)] == f"shoulder.{label}.a"
+            Q = np.asarray(acts.generalised_forces(ca.DM(0, 1), u, q, qd, p)).ravel()
+            qdd = np.asarray(dyn.forward(q, qd, Q)).ravel()
+            dx = elbow_x(q1 + 0.5 * qdd[0] * h * h) - elbow_x(q1)
+            forward = dx > 0
+            if joint_dir == "hanging":   # flexion lifts the hanging arm forward
+                assert forward == (label == "flexion"), (joint_dir, label, dx)
+            else:                        # from overhead, extension swings it forward and down
+                assert forward == (label == "extension"), (joint_dir, label, dx)
+    q, qd = np.array([np.pi / 4, 0.0]), np.zeros(2)
     for u, check in (([0, 0, 1, 0], lambda qdd: qdd[0] - qdd[1] < 0),   # elbow extensors
                      ([0, 0, 0, 1], lambda qdd: qdd[0] - qdd[1] > 0),   # elbow flexors
-                     ([1, 0, 0, 0], lambda qdd: qdd[0] > 0),            # shoulder flexors
-                     ([0, 1, 0, 0], lambda qdd: qdd[0] < 0)):           # shoulder extensors
+                     ([1, 0, 0, 0], lambda qdd: qdd[0] > 0),            # shoulder extensors
+                     ([0, 1, 0, 0], lambda qdd: qdd[0] < 0)):           # shoulder flexors
         Q = np.asarray(acts.generalised_forces(ca.DM(0, 1), u, q, qd, p)).ravel()
         assert check(dyn.forward(q, qd, Q))
 
@@ -433,7 +452,7 @@ def test_params_pack_unpack_and_no_rebuild():
     assert acts.torque is f
     np.testing.assert_allclose(np.asarray(f(*args, p1)).ravel(), [t0[0], 2 * t0[1]], rtol=1e-12)
     assert acts.n_params == len(acts.param_names) == p0.size == 36
-    assert acts.param_names[:6] == tuple(f"shoulder.flexion.{k}" for k in
+    assert acts.param_names[:6] == tuple(f"shoulder.extension.{k}" for k in
                                          ("tau_iso", "w_max", "curvature", "ecc_plateau",
                                           "ecc_slope_ratio", "smoothing"))
 
@@ -473,7 +492,7 @@ def test_default_values_are_physiological_and_used():
         g = default_generator(j, d, s)
         for q in ("tau_iso", "w_max", "curvature", "ecc_plateau", "tau_act", "tau_deact"):
             assert getattr(g, q) == v[s, j, d, q]
-    assert default_joint_actuator("shoulder").positive_label == "flexion"
+    assert default_joint_actuator("shoulder").positive_label == "extension"
     assert default_joint_actuator("elbow").positive.name == "male elbow extension"
 
 
@@ -724,13 +743,13 @@ def test_three_segment_forward_simulation_with_all_muscles():
     antagonists at 0.2) from rest, through ocp.simulate.simulate: it runs, each activation follows
     its excitation (a' > 0, within [0, 1], approaching u), the work-energy balance holds to
     1e-8 of the work (CVODES at 1e-10; the work is a state of the ODE, so only integration error
-    remains), and the strike goes as the labels say: the shoulder flexes (q1 up), the elbow
+    remains), and the strike goes as the labels say: the shoulder extends (q1 up), the elbow
     extends (q1 - q2 down) and, supinated, the wrist extends (q2 - q3 down)."""
     from ocp.simulate import simulate
 
     chain = de_leva_arm(segments=3)
     act = default_arm_actuators(segments=3)
-    assert act.control_names == ("shoulder.flexion.u", "shoulder.extension.u", "elbow.extension.u",
+    assert act.control_names == ("shoulder.extension.u", "shoulder.flexion.u", "elbow.extension.u",
                                  "elbow.flexion.u", "wrist.extension.u", "wrist.flexion.u")
     u = np.array([1.0, 0.2, 1.0, 0.2, 1.0, 0.2])
     q0 = [np.pi / 4, 0.5, 0.5]

@@ -28,15 +28,15 @@ def _tau(gen, a, w_short):
 
 
 def test_delayed_release_matches_hand_written_dynamics():
-    """Shoulder flexors fully active from the start, elbow locked straight until 0.12 s, then
+    """Shoulder extensors (the forward swing) fully active from the start, elbow locked straight until 0.12 s, then
     the elbow extensors fully active (activation as the control). Phase 1 by hand: one rigid
     body, I_O theta'' = tau_s(theta') - m g d cos(theta); phase 2: the two-segment arm.
     Tolerance 1e-6 rad and rad/s: both integrators run at 1e-10..1e-11 over 0.3 s; the
     release instant is a knot of both."""
     act = default_arm_actuators(activation="direct")
-    sf, ee = _gen(act, "shoulder", "flexion"), _gen(act, "elbow", "extension")
+    sf, ee = _gen(act, "shoulder", "extension"), _gen(act, "elbow", "extension")
     names = act.control_names
-    assert names == ("shoulder.flexion.a", "shoulder.extension.a", "elbow.extension.a",
+    assert names == ("shoulder.extension.a", "shoulder.flexion.a", "elbow.extension.a",
                      "elbow.flexion.a")
     t_rel, T = 0.12, 0.3
     from ocp.inputs import Piecewise
@@ -83,7 +83,7 @@ def test_delayed_release_matches_hand_written_dynamics():
     assert sim.settings["locked_until_s"] == {"elbow": t_rel}
     assert sim.first("release_elbow") == t_rel
     df = sim.to_dataframe()
-    assert {"shoulder.flexion.a", "elbow.extension.a"} <= set(df.columns)
+    assert {"shoulder.extension.a", "elbow.extension.a"} <= set(df.columns)
 
 
 def test_activation_dynamics_in_the_simulation():
@@ -91,11 +91,11 @@ def test_activation_dynamics_in_the_simulation():
     u - a is well above the smoothing band (5e-4: the blend's residual), and the shoulder
     torque is a * tau_iso * f_v at every output time (1e-9)."""
     act = default_arm_actuators()
-    sf = _gen(act, "shoulder", "flexion")
+    sf = _gen(act, "shoulder", "extension")
     t = np.linspace(0, 0.05, 101)
     sim = simulate(paper_arm(), t, [1.0, 0.0, 0.0, 0.0], [np.pi / 4, 0.0], actuators=act,
                    events=(), rtol=1e-11, atol=1e-11)
-    a = sim.extra["shoulder.flexion.a"]
+    a = sim.extra["shoulder.extension.a"]
     early = (1 - a) > 0.2
     np.testing.assert_allclose(a[early], 1 - np.exp(-t[early] / sf.tau_act), atol=5e-4)
     expected = [_tau(sf, ai, w) for ai, w in zip(a, sim.qd[:, 0])]
