@@ -1,0 +1,351 @@
+"""The ``ocp`` command: help, exit codes, bad paths, ``run --quick`` end to end (in process
+and as a subprocess), the example files against the scripts they reproduce, sweeps,
+animations.
+
+Small problems only (paper arm, N = 10-12, two starts): each run takes a few seconds.
+"""
+
+import importlib.util
+import os
+import re
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from ocp.cli import EXIT_CODES, main
+from ocp.studyfile import dump_toml, load_study, loads_study
+
+ROOT = Path(__file__).resolve().parents[1]
+ENV = dict(os.environ, MPLBACKEND="Agg")
+
+TINY = """
+[study]
+name = "tiny"
+kind = "optimal"
+[model]
+preset = "paper"
+[actuators]
+tau_max_Nm = [30.0, 15.0]
+[task]
+horizon_s = 0.3
+rom_deg = [0.0, 150.0]
+[search]
+N = 12
+n_starts = 2
+n_screen = 0
+max_N = 48
+[outputs]
+dpi = 40
+"""
+
+
+def write(tmp_path, text, name="study.toml") -> Path:
+    f = tmp_path / name
+    f.write_text(text)
+    return f
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("tiny")
+    f = write(d, TINY)
+    out = d / "out"
+    code = main(["run", str(f), "--quick", "--out", str(out), "--quiet"])
+    return code, f, out
+
+
+# -- help, version, arguments -----------------------------------------------------------------
+@pytest.mark.parametrize("cmd", [[], ["run"], ["sweep"], ["animate"], ["check"]])
+def test_help_of_every_command(cmd, capsys):
+    assert main(cmd + ["--help"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("usage: ocp" + (f" {cmd[0]}" if cmd else ""))
+    assert "exit status:" in out
+    for code in EXIT_CODES:  # every documented status is in every help
+        assert re.search(rf"^\s+{code}\s", out, re.M), code
+
+
+def test_console_script_and_python_m(tmp_path):
+    script = Path(sys.executable).with_name("ocp")
+    assert script.exists(), "the ocp console script is not installed (pip install .)"
+    for argv in ([str(script), "--help"], [sys.executable, "-m", "ocp", "--help"]):
+        p = subprocess.run(argv, capture_output=True, text=True, env=ENV, cwd=tmp_path)
+        assert p.returncode == 0, p.stderr
+        for cmd in ("run", "sweep", "animate", "check"):
+            assert cmd in p.stdout
+
+
+def test_version(capsys):
+    from ocp import __version__
+
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"ocp {__version__}"
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["frobnicate"], "invalid choice: 'frobnicate'"),
+    (["run"], "the following arguments are required: STUDY.toml"),
+    (["run", "x.toml", "--workers", "0"], "expected a positive integer, got '0'"),
+    (["animate", "x.csv", "--format", "avi"], "invalid choice: 'avi'"),
+])
+def test_bad_arguments_exit_2(argv, says, capsys):
+    assert main(argv) == 2
+    assert says in capsys.readouterr().err
+
+
+# -- check -------------------------------------------------------------------------------------
+def test_check_exit_codes(tmp_path, capsys):
+    good = write(tmp_path, TINY, "good.toml")
+    bad = write(tmp_path, TINY.replace("horizon_s", "horizon"), "bad.toml")
+    assert main(["check", str(good)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith(f"{good}: ok: optimal study 'tiny', 2 segments")
+    assert main(["check", str(good), str(bad)]) == 2  # one bad file fails the check
+    cap = capsys.readouterr()
+    assert f"{good}: ok" in cap.out
+    assert f"ocp check: error: {bad}: [task] horizon: unknown key" in cap.err
+    assert main(["check", str(tmp_path / "missing.toml")]) == 2
+    assert "missing.toml: no such file" in capsys.readouterr().err
+    assert main(["check", str(good), "--resolved"]) == 0
+    resolved = capsys.readouterr().out.split("\n", 1)[1]
+    assert loads_study(resolved).problem() == load_study(good).problem()
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "examples").glob("*.toml")), ids=lambda p: p.name)
+def test_examples_check(path, capsys):
+    assert main(["check", str(path)]) == 0, capsys.readouterr().err
+
+
+def _toml_blocks(path: Path):
+    text = path.read_text()
+    return [b for b in re.findall(r"```toml\n(.*?)```", text, re.S) if b.lstrip().startswith("[study]")]
+
+
+@pytest.mark.parametrize("doc", ["docs/study_files.md", "README.md"])
+def test_study_files_in_the_docs_are_valid(doc):
+    for block in _toml_blocks(ROOT / doc):
+        loads_study(block, file=doc)  # raises with the table and key if a snippet is wrong
+
+
+# -- run -----------------------------------------------------------------------------------------
+def test_run_bad_paths(tmp_path, capsys):
+    assert main(["run", str(tmp_path / "nope.toml")]) == 2
+    assert "ocp run: error:" in capsys.readouterr().err
+    f = write(tmp_path, TINY)
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    assert main(["run", str(f), "--out", str(blocker / "out")]) == 2
+    cap = capsys.readouterr()
+    assert "cannot write results to" in cap.err
+    assert "ocp: optimal study" not in cap.out  # refused before the run started
+    assert main(["sweep", str(f), "--out", str(tmp_path / "o")]) == 2
+    assert "ocp sweep runs sweep studies" in capsys.readouterr().err
+
+
+def test_run_quick_in_process(tiny_run):
+    """The file is the problem it describes, solved with the --quick settings."""
+    from ocp import StrikeOCP, StrikeProblem, VerifyOptions, multistart, paper_arm
+
+    code, f, out = tiny_run
+    assert code == 0
+    for name in ("summary.csv", "report.md", "study.toml", "study_source.toml", "summary.json",
+                 "trajectories/tiny.csv", "collocation/tiny.csv", "starts/tiny.csv",
+                 "interaction/tiny.csv", "energy/tiny.csv", "histories.png", "torques.png"):
+        assert (out / name).exists(), name
+    row = pd.read_csv(out / "summary.csv").iloc[0]
+    assert row["scenario"] == "tiny" and row["status"] == "verified"
+    # by hand: 150 deg in radians; quick keeps N = 12, n_starts = 2 (below the quick caps),
+    # n_verify 4 -> 1, max_N 48
+    problem = StrikeProblem(paper_arm(), horizon=0.3, tau_max=(30.0, 15.0), rom=(0.0, np.radians(150)))
+    best = multistart(StrikeOCP(N=12), problem, n_starts=2, n_screen=0, n_verify=1, seed=0,
+                      verify=VerifyOptions(max_N=48))
+    # the same deterministic computation: equal to round-off (1e-9 relative)
+    assert row["speed_final"] == pytest.approx(best.speed_final, rel=1e-9)
+    assert row["mesh_intervals"] == best.N
+    # the trajectory file is the re-simulation the row reports (1e-8: the verification's own
+    # integration to the final time and the output grid's differ by CVODES's 1e-10 tolerances)
+    traj = pd.read_csv(out / "trajectories" / "tiny.csv")
+    assert traj["cm_speed"].iloc[-1] == pytest.approx(row["cm_speed_resim"], rel=1e-8)
+    assert load_study(out / "study.toml").problem() == problem
+    assert (out / "study_source.toml").read_text() == f.read_text()
+
+
+def test_run_quick_subprocess(tmp_path):
+    f = write(tmp_path, TINY)
+    out = tmp_path / "out"
+    p = subprocess.run([sys.executable, "-m", "ocp", "run", str(f), "--quick", "--out", str(out)],
+                       capture_output=True, text=True, env=ENV, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "ocp: optimal study 'tiny'" in p.stdout and f"ocp: wrote {out}" in p.stdout
+    assert "best converged" in p.stderr  # the progress bar
+    assert pd.read_csv(out / "summary.csv")["status"].iloc[0] == "verified"
+
+
+def test_strict_exit_status_when_not_verified(tmp_path, capsys):
+    # a verification tolerance no collocation solution meets, and no refinement (max_N = N)
+    f = write(tmp_path, TINY.replace("max_N = 48", "max_N = 12\nverify_tol = 1e-12"))
+    assert main(["run", str(f), "--out", str(tmp_path / "o"), "--quiet", "--strict"]) == 3
+    assert "not every optimum is verified" in capsys.readouterr().err
+    assert pd.read_csv(tmp_path / "o" / "summary.csv")["status"].iloc[0] == "verification_failed"
+
+
+def test_default_out_is_under_the_current_directory(tmp_path, monkeypatch):
+    f = write(tmp_path, TINY.replace('kind = "optimal"', 'kind = "forward"').split("[actuators]")[0]
+              + "[simulation]\ntorque_Nm = [30.0, 0.0]\nduration_s = 0.05\nevents = []\n")
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", str(f), "--quick", "--quiet"]) == 0
+    assert (tmp_path / "results" / "quick" / "tiny" / "trajectory.csv").exists()
+
+
+# -- the examples reproduce the scripts ------------------------------------------------------------
+def test_paper_forward_example_reproduces_the_script(tmp_path):
+    from ocp.paper import run_case
+
+    out = tmp_path / "pf"
+    assert main(["run", str(ROOT / "examples" / "paper_forward.toml"), "--out", str(out), "-q"]) == 0
+    case = run_case(np.pi / 4)  # what studies/paper_forward.py computes and writes
+    want = case["sim"].to_dataframe()
+    got = pd.read_csv(out / "trajectory.csv")
+    assert list(got.columns) == list(want.columns)
+    # the same CVODES run written with full precision: equal to round-off
+    np.testing.assert_allclose(got.to_numpy(), want.to_numpy(), rtol=1e-12, atol=1e-12)
+    events = pd.read_csv(out / "events.csv")
+    for name, times in case["sim"].events.items():
+        np.testing.assert_allclose(events.loc[events["event"] == name, "t"], times, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(pd.read_csv(out / "joint_angle_extrema.csv").to_numpy(),
+                               case["extrema"].to_numpy(), rtol=1e-12, atol=1e-12)
+    row = pd.read_csv(out / "summary.csv").iloc[0]
+    assert row["first_straight_s"] == pytest.approx(case["key"]["t_first_straight"], abs=1e-12)
+    assert row["cm_speed_at_first_straight"] == pytest.approx(
+        case["key"]["cm_speed_at_first_straight"], rel=1e-10)
+
+
+def test_free_vs_optimal_quick_subset_matches_the_script(tmp_path):
+    """Two continuation scenarios and the contact strike of examples/free_vs_optimal.toml in
+    --quick mode, against the script's own code path (solve_family, solve_contact) with its
+    --quick settings and seeds; the full file's problems, nesting and settings are compared
+    exactly in test_studyfile.py."""
+    from ocp.continuation import solve_family
+    from ocp.model import paper_arm
+    from ocp.scenarios import canonical_scenarios
+    from ocp.search import seed_sequence
+    from ocp.strike import StrikeOCP, VerifyOptions
+
+    raw = tomllib.loads((ROOT / "examples" / "free_vs_optimal.toml").read_text())
+    keep = ["opt_free_elbow_rom", "opt_elbow_5_rom", "contact_elbow_15_rom"]
+    raw["scenarios"] = [r for r in raw["scenarios"] if r["name"] in keep]
+    for r in raw["scenarios"]:
+        if r.get("down_from") not in keep:
+            r.pop("down_from", None)
+    f = write(tmp_path, dump_toml(raw), "fvo_subset.toml")
+    out = tmp_path / "fvo"
+    assert main(["run", str(f), "--quick", "--out", str(out), "-q"]) == 0
+    got = pd.read_csv(out / "summary.csv").set_index("scenario")
+
+    spec = importlib.util.spec_from_file_location("_fvo", ROOT / "studies" / "free_vs_optimal.py")
+    fvo = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(fvo)
+    cfg = dict(fvo.DEFAULTS["quick"])
+    chain = paper_arm()
+    t_star, free_sim, probe = fvo.free_strike(chain, True)
+    scen = {s.name: s for s in canonical_scenarios()}
+    order = keep[:2]
+    problems = {n: scen[n].problem(chain, t_star, rate_limit=fvo.RATE_LIMIT) for n in order}
+    ocp = StrikeOCP(N=cfg["N"])
+    verify = VerifyOptions(max_N=cfg["max_N"])
+    root = seed_sequence(2026)
+    best = solve_family(ocp, problems, order, {order[1]: [order[0]]}, None,
+                        seed=seed_sequence(root, 0), n_starts=cfg["starts"], n_screen=cfg["screen"],
+                        n_verify=cfg["n_verify"], verify=verify)
+    _, best[keep[2]], _, _ = fvo.solve_contact(ocp, chain, probe, t_star, cfg, seed_sequence(root, 1),
+                                               verify, lambda _m: None)
+    assert got.loc["free", "cm_speed_final"] == pytest.approx(float(free_sim.cm_speed[-1]), rel=1e-12)
+    for name, r in best.items():
+        # the same computation in the same order: equal to round-off (1e-9 relative)
+        assert got.loc[name, "cm_speed_final"] == pytest.approx(r.cm_speed_final, rel=1e-9), name
+        assert got.loc[name, "hand_speed_final"] == pytest.approx(r.hand_speed_final, rel=1e-9), name
+        assert got.loc[name, "horizon_s"] == pytest.approx(r.horizon, rel=1e-9), name
+        assert got.loc[name, "status"] == r.status, name
+    gain = 100 * (got["cm_speed_final"] / got.loc["free", "cm_speed_final"] - 1)
+    np.testing.assert_allclose(got["gain_vs_free_pct"], gain, rtol=1e-12)
+
+
+# -- sweep ---------------------------------------------------------------------------------------
+SWEEP = """
+[study]
+name = "tinysweep"
+kind = "sweep"
+[model]
+preset = "paper"
+[actuators]
+tau_max_Nm = [30.0, 15.0]
+[task]
+horizon_s = 0.3
+rom_deg = [0.0, 150.0]
+[search]
+N = 10
+n_starts = 2
+n_screen = 0
+max_N = 40
+[outputs]
+plots = false
+[sweep]
+grid = {"tau_max.elbow" = {start = 5.0, stop = 15.0, num = 2}}
+executor = "serial"
+"""
+
+
+def test_sweep_tiny_grid_and_resume(tmp_path, capsys):
+    pytest.importorskip("ocp.sweep")
+    f = write(tmp_path, SWEEP)
+    out = tmp_path / "sw"
+    assert main(["sweep", str(f), "--out", str(out), "--quiet"]) == 0
+    table = pd.read_csv(out / "sweep.csv")
+    assert table["tau_max.elbow"].tolist() == [5.0, 15.0]  # the range {start, stop, num}
+    assert table["status"].tolist() == ["verified", "verified"]
+    # nested problems: a larger elbow limit admits every strike of the smaller one, so its
+    # optimum is not slower (1 %: the verification tolerance of each optimum)
+    assert table["speed_final"].iloc[1] >= 0.99 * table["speed_final"].iloc[0]
+    for name in ("study.toml", "study_source.toml", "run.json", "report.md"):
+        assert (out / name).exists(), name
+    # run again: every point is found on disk, none computed
+    assert main(["run", str(f), "--out", str(out), "--quiet"]) == 0
+    assert "Computed by this run: 0, found on disk: 2" in (out / "report.md").read_text()
+    pd.testing.assert_frame_equal(pd.read_csv(out / "sweep.csv"), table)
+
+
+def test_sweep_scheduler_needs_dask_executor(tmp_path, capsys):
+    pytest.importorskip("ocp.sweep")
+    f = write(tmp_path, SWEEP)
+    code = main(["sweep", str(f), "--out", str(tmp_path / "o"), "--scheduler", "tcp://127.0.0.1:1",
+                 "--executor", "serial"])
+    assert code == 2
+    assert "--scheduler needs the dask executor" in capsys.readouterr().err
+
+
+# -- animate -------------------------------------------------------------------------------------
+def test_animate_bad_paths(tmp_path, capsys):
+    assert main(["animate", str(tmp_path / "none.csv")]) == 2
+    assert "no such file or directory" in capsys.readouterr().err
+    txt = write(tmp_path, "hello", "notes.txt")
+    assert main(["animate", str(txt)]) == 2
+    assert "expected a trajectory CSV" in capsys.readouterr().err
+    pytest.importorskip("ocp.animate")
+    bad = write(tmp_path, "a,b\n1,2\n", "table.csv")
+    assert main(["animate", str(bad), "--format", "gif"]) == 2
+    assert "ocp animate: error:" in capsys.readouterr().err
+
+
+def test_animate_a_run(tiny_run, tmp_path, capsys):
+    pytest.importorskip("ocp.animate")
+    _, _, out = tiny_run
+    gif = tmp_path / "tiny.gif"
+    assert main(["animate", str(out / "trajectories" / "tiny.csv"), "--out", str(gif), "--format",
+                 "gif", "--fps", "10", "--duration", "0.5", "--quiet"]) == 0
+    assert capsys.readouterr().out.strip() == str(gif)
+    assert gif.read_bytes()[:6] in (b"GIF87a", b"GIF89a")
