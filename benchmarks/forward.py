@@ -7,6 +7,11 @@ the full trajectory (accelerations, energies, work, kinematics), but not the
 one-off integrator construction, which is cached across calls and printed
 separately. The baseline is scipy's DOP853 with a hand-written numpy RHS.
 
+Ours runs the right-hand side, its Jacobian and the trajectory's outputs compiled to C
+when a compiler is found (``ocp.codegen``; the first call ever compiles them, later
+ones load them from the on-disk cache); the interpreted path (``compiled=False``) is
+timed too, for reference. Both give the same numbers.
+
 Run: ``.venv/bin/python benchmarks/forward.py``
 """
 
@@ -34,9 +39,9 @@ chain = paper_arm()
 rhs = paper_rhs()
 
 
-def ours():
+def ours(compiled=None):
     return simulate(chain, t, [30.0, 0.0], [np.pi / 4, 0.0], convention="segment",
-                    events=(), rtol=TOL, atol=TOL)
+                    events=(), rtol=TOL, atol=TOL, compiled=compiled)
 
 
 def baseline():
@@ -48,9 +53,12 @@ t0 = time.perf_counter()
 r = ours()
 first = time.perf_counter() - t0
 b = baseline()
-print(f"first call (builds the CVODES integrator): {first * 1e3:.1f} ms")
-print(f"max |q_ours - q_dop853| = {np.abs(r.q - b.y[:2].T).max():.2e} rad")
-best_o, best_b = np.inf, np.inf
+kind = "compiled" if r.settings["compiled"] else "interpreted: no C compiler found"
+print(f"first call (builds the CVODES integrator, {kind}): {first * 1e3:.1f} ms")
+r_int = ours(compiled=False)
+print(f"max |q_ours - q_dop853| = {np.abs(r.q - b.y[:2].T).max():.2e} rad; "
+      f"compiled vs interpreted: {np.abs(r.q - r_int.q).max():.1e} rad")
+best_o, best_i, best_b = np.inf, np.inf, np.inf
 for _ in range(REPEATS):
     t0 = time.perf_counter()
     ours()
@@ -58,6 +66,11 @@ for _ in range(REPEATS):
     t0 = time.perf_counter()
     baseline()
     best_b = min(best_b, time.perf_counter() - t0)
-print(f"ours (CVODES Adams, full trajectory): {best_o * 1e3:.2f} ms")
+    t0 = time.perf_counter()
+    ours(compiled=False)
+    best_i = min(best_i, time.perf_counter() - t0)
+print(f"ours, interpreted (compiled=False): {best_i * 1e3:.2f} ms")
+print(f"ours (CVODES Adams, full trajectory, {'compiled' if r.settings['compiled'] else 'interpreted'}): "
+      f"{best_o * 1e3:.2f} ms")
 print(f"baseline (scipy DOP853, numpy RHS, {b.nfev} RHS evaluations): {best_b * 1e3:.2f} ms")
 print(f"ratio ours/baseline = {best_o / best_b:.3f}")

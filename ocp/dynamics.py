@@ -22,6 +22,10 @@ a segment (a point mass, a marker): a :class:`casadi.Function` that accepts
 numbers or CasADi symbols, so the same function serves numerical evaluation and
 constraints or objectives of an NLP; :meth:`Dynamics.point` evaluates it for a
 batch of states.
+
+Numerical evaluation (:class:`Dynamics`) runs the same functions compiled to C when a
+compiler is available (:mod:`ocp.codegen`, :func:`compiled_dynamics`); the symbolic
+functions are unchanged and remain the single source of the equations.
 """
 
 from __future__ import annotations
@@ -32,9 +36,11 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from .codegen import Evaluator, compilation_enabled, compile_functions
 from .model import Chain
 
-__all__ = ["Dynamics", "dynamics_for", "symbolic_dynamics", "point_kinematics", "point_selector"]
+__all__ = ["Dynamics", "dynamics_for", "symbolic_dynamics", "point_kinematics", "point_selector",
+           "compiled_dynamics"]
 
 
 @dataclass(frozen=True)
@@ -198,6 +204,40 @@ def point_kinematics(n: int) -> ca.Function:
                        ["q", "qd", "p", "segment", "d"], ["pos", "vel"])
 
 
+_FUNCTION_FIELDS = ("kinematics", "energy", "mass_matrix", "bias", "forward", "inverse",
+                    "residual", "state")
+
+
+_COMPILED: dict = {}  # n -> compiled functions (failures are not kept: they may be retried)
+
+
+def compiled_dynamics(n: int) -> dict | None:
+    """The functions of :func:`symbolic_dynamics` and :func:`point_kinematics` compiled to C.
+
+    Parameters
+    ----------
+    n : int
+        Number of segments, >= 2.
+
+    Returns
+    -------
+    dict of str -> casadi.Function, or None
+        Function name -> compiled equivalent (same inputs, outputs and numbers), for
+        ``kinematics``, ``energy``, ``mass_matrix``, ``bias``, ``forward``, ``inverse``,
+        ``residual``, ``state`` and ``point_kinematics``; None when compilation is
+        unavailable (see :mod:`ocp.codegen`). Built once per segment count and cached
+        on disk; for numerical evaluation only (symbolic use takes the SX functions).
+    """
+    if n not in _COMPILED:
+        sym = symbolic_dynamics(n)
+        funs = [getattr(sym, f) for f in _FUNCTION_FIELDS] + [point_kinematics(n)]
+        out = compile_functions(funs, stem=f"ocp_dynamics_n{n}")
+        if out is None:
+            return None
+        _COMPILED[n] = {f.name(): g for f, g in zip(funs, out)}
+    return _COMPILED[n]
+
+
 def point_selector(n: int, segment: int) -> np.ndarray:
     """The one-hot segment selector of :func:`point_kinematics`: shape (n,), 1 at ``segment``.
 
@@ -223,6 +263,10 @@ class Dynamics:
     Parameters
     ----------
     chain : Chain
+    compiled : bool, optional
+        Evaluate the compiled functions of :func:`compiled_dynamics` (default, None:
+        when compilation is available) or, with False, CasADi's interpreter. Both give
+        the same numbers to rounding.
 
     Notes
     -----
@@ -231,11 +275,22 @@ class Dynamics:
     for batches, so return shapes depend only on input shapes.
     """
 
-    def __init__(self, chain: Chain):
+    def __init__(self, chain: Chain, compiled: bool | None = None):
         self.chain = chain
         self.sym = symbolic_dynamics(chain.n)
         self.p = chain.param_vector()
         self._maps: dict = {}
+        want = compilation_enabled() if compiled is None else bool(compiled)
+        self._num = compiled_dynamics(chain.n) if want else None
+
+    @property
+    def compiled(self) -> bool:
+        """Whether numerical evaluation runs compiled code."""
+        return self._num is not None
+
+    def _numeric(self, fun: ca.Function) -> ca.Function:
+        """The function to evaluate numerically: its compiled twin when available."""
+        return fun if self._num is None else self._num.get(fun.name(), fun)
 
     @property
     def n(self) -> int:
@@ -243,18 +298,20 @@ class Dynamics:
 
     # -- helpers ---------------------------------------------------------
     def _call(self, fun: ca.Function, *args):
-        """Evaluate ``fun`` on a batch of columns; args are (n_t, k) arrays."""
+        """Evaluate ``fun`` on a batch; args are (n_t, k) arrays (or (k,) for all samples),
+        the parameters ``p`` are the last input. Returns the outputs, each (rows, cols n_t)."""
         arrs = [np.atleast_2d(np.asarray(a, dtype=float)) for a in args]
         n_t = max(a.shape[0] for a in arrs)
+        fun = self._numeric(fun)
         key = (fun.name(), n_t)
         mapped = self._maps.get(key)
-        if mapped is None:
-            mapped = self._maps[key] = fun.map(n_t)
-        cols = [a.T if a.shape[0] == n_t else np.repeat(a.T, n_t, axis=1) for a in arrs]
-        out = mapped(*cols, np.repeat(self.p[:, None], n_t, axis=1))
-        if not isinstance(out, (list, tuple)):
-            out = [out]
-        return [np.asarray(o) for o in out], n_t
+        if mapped is None:  # p is shared by all samples (not repeated n_t times)
+            mapped = self._maps[key] = Evaluator(fun.map(f"{fun.name()}_map{n_t}", "serial", n_t,
+                                                         [len(arrs)], []))
+        # one C-ordered row per sample is CasADi's column-major (k, n_t) input
+        cols = {i: (a if a.shape[0] == n_t else np.repeat(a, n_t, axis=0)) for i, a in enumerate(arrs)}
+        cols[len(arrs)] = self.p
+        return mapped(cols), n_t
 
     def _single(self, *args):
         return all(np.ndim(a) == 1 for a in args)
@@ -385,6 +442,6 @@ class Dynamics:
 
 
 @lru_cache(maxsize=32)
-def dynamics_for(chain: Chain) -> Dynamics:
-    """The (cached) :class:`Dynamics` of a chain."""
-    return Dynamics(chain)
+def dynamics_for(chain: Chain, compiled: bool | None = None) -> Dynamics:
+    """The (cached) :class:`Dynamics` of a chain (``compiled`` as in :class:`Dynamics`)."""
+    return Dynamics(chain, compiled)

@@ -6,6 +6,13 @@ work-energy balance ``E(t) - E(0) = W(t)`` is available as a check of the
 integration's accuracy. Events (for instance the first straight-arm instant
 ``alpha = beta``) are located by a safeguarded Newton iteration on the
 integrator's end time, not read off the output grid.
+
+Speed: an integrator is built once per model structure and output grid and reused
+(parameter values and the input's coefficients enter as its ``p``); one CVODES run
+covers all output times of an input segment; CVODES evaluates the right-hand side and
+its Jacobian compiled to C when a compiler is available (:mod:`ocp.codegen`, same
+expressions, same numbers); outputs are computed in batches and exchanged with CasADi
+as numpy buffers.
 """
 
 from __future__ import annotations
@@ -21,6 +28,7 @@ import casadi as ca
 import numpy as np
 
 from .actuation import check_convention, joint_matrix, joint_names, to_joint
+from .codegen import Evaluator, compilation_enabled, compile_functions
 from .dynamics import symbolic_dynamics
 from .inputs import Constant, Piecewise, TimeFunction, as_input
 from .model import Chain
@@ -162,18 +170,73 @@ def _integrator_options(rtol, atol, method, max_num_steps):
             "linear_multistep_method": method}
 
 
+@lru_cache(maxsize=64)
+def _affine_dae(model: _Model):
+    """The segment ODE of an affine input (its coefficients are parameters), built once."""
+    return _segment_dae(Constant(np.zeros(model.nu)), model)
+
+
+_ORACLES: dict = {}  # model -> compiled DAE (failures are not kept: they may be retried)
+
+
+def _compiled_oracle(model: _Model):
+    """The affine segment ODE as a compiled function, or None (compilation unavailable).
+
+    CVODES evaluates the functions CasADi derives from the DAE (``daeF`` the right-hand
+    side, ``jacF`` its Jacobian for the Newton iteration, ...). They are taken from an
+    interpreted integrator, compiled into one library with the DAE itself, and the DAE is
+    returned as a :func:`casadi.external`: an integrator built on it finds the compiled
+    ``daeF``/``jacF`` in the library by name (``External.factory``), so it runs the same
+    expression graphs as the interpreted one, compiled. The library depends on the
+    model's structure only (parameter values go in as ``p``); it is cached on disk.
+    """
+    if model in _ORACLES:
+        return _ORACLES[model]
+    if not compilation_enabled():
+        return None
+    try:
+        ref = ca.integrator("segment", "cvodes", _affine_dae(model), 0.0, [1.0], {})
+        names = list(ref.get_function())
+        funs = [ref.get_function(nm) for nm in names]
+    except RuntimeError:
+        return None
+    if "dae" not in names:
+        return None
+    compiled = compile_functions(funs, stem=f"ocp_segment_n{model.n}")
+    if compiled is None:
+        return None
+    _ORACLES[model] = compiled[names.index("dae")]
+    return _ORACLES[model]
+
+
 @lru_cache(maxsize=256)
-def _affine_integrator(model, s_grid, rtol, atol, method, max_num_steps):
-    return ca.integrator("segment", "cvodes", _segment_dae(Constant(np.zeros(model.nu)), model),
-                         0.0, list(s_grid), _integrator_options(rtol, atol, method, max_num_steps))
+def _affine_integrator(model, s_bytes, rtol, atol, method, max_num_steps, compiled=False):
+    """Cached on the output grid's bytes (hashing and comparing a long tuple of floats
+    at every call would cost more than a short integration)."""
+    opts = _integrator_options(rtol, atol, method, max_num_steps)
+    s_grid = np.frombuffer(s_bytes).tolist()
+    oracle = _compiled_oracle(model) if compiled else None
+    if oracle is not None:
+        try:
+            return Evaluator(ca.integrator("segment", "cvodes", oracle, 0.0, s_grid, opts), (0,)), True
+        except RuntimeError:
+            pass  # an option the compiled library cannot serve: fall back to the SX DAE
+    return Evaluator(ca.integrator("segment", "cvodes", _affine_dae(model), 0.0, s_grid, opts), (0,)), False
 
 
-def _integrator(inp, model, s_grid, rtol, atol, method, max_num_steps):
-    """The (cached, for affine inputs) segment integrator with outputs at ``s_grid``."""
+def _integrator(inp, model, s_grid, rtol, atol, method, max_num_steps, compiled=False):
+    """``(integrator, is_compiled)``: the segment integrator with outputs at ``s_grid``
+    (an :class:`~ocp.codegen.Evaluator` of its ``xf``).
+
+    Cached for affine inputs (and compiled when ``compiled`` and a compiler is
+    available); built afresh, interpreted, for a TimeFunction (whose expression is
+    arbitrary, so a compile would rarely be reused).
+    """
+    s_grid = np.asarray(s_grid, dtype=float)
     if not isinstance(inp, TimeFunction):
-        return _affine_integrator(model, s_grid, rtol, atol, method, max_num_steps)
-    return ca.integrator("segment", "cvodes", _segment_dae(inp, model), 0.0,
-                         list(s_grid), _integrator_options(rtol, atol, method, max_num_steps))
+        return _affine_integrator(model, s_grid.tobytes(), rtol, atol, method, max_num_steps, compiled)
+    return Evaluator(ca.integrator("segment", "cvodes", _segment_dae(inp, model), 0.0, s_grid.tolist(),
+                                   _integrator_options(rtol, atol, method, max_num_steps)), (0,)), False
 
 
 @lru_cache(maxsize=None)
@@ -195,31 +258,53 @@ def _event_function(model, name, time_function=None):
     return ca.Function(f"event_{name}", [x, u, t, p], [g, gdot])
 
 
+@lru_cache(maxsize=128)
+def _mapped_net_torque(model, time_function, size):
+    """The net joint torques of :func:`_net_torque_function` over ``size`` samples (p shared)."""
+    fun = _net_torque_function(model, time_function)
+    return Evaluator(fun.map(f"net_torque_map{size}", "serial", size, [3], []), (0,))
+
+
+@lru_cache(maxsize=128)
+def _mapped_event(model, name, time_function, size):
+    """The event value ``g`` of :func:`_event_function` over ``size`` samples (p shared)."""
+    fun = _event_function(model, name, time_function)
+    return Evaluator(fun.map(f"event_{name}_map{size}", "serial", size, [3], []), (0,))
+
+
 class _Interruptible:
-    """Context in which a Ctrl-C inside CasADi surfaces as ``KeyboardInterrupt``.
+    """Context in which a Ctrl-C (or SIGTERM) inside CasADi surfaces as its own exception.
 
     On SIGINT, CasADi's interrupt check (``PyErr_CheckSignals`` from inside the
     integrator) runs Python's handler, whose ``KeyboardInterrupt`` CasADi catches
     as a C++ ``KeyboardInterruptException``: CVODES's right-hand side then fails,
     the traceback is lost, and the call raises a plain ``RuntimeError``
     (``CVode returned "CV_RHSFUNC_FAIL"``, with "rhs failed: KeyboardInterrupt"
-    printed to stderr). In the main thread this context wraps the current
-    Python-level SIGINT handler to record the exception it raises, and
-    :meth:`reraise` (or leaving the context with a ``RuntimeError``) raises that
-    exception instead. Ignored or default (C-level) handlers are left alone.
+    printed to stderr; ``CV_LSETUP_FAIL`` when it happens in the Jacobian). A Python
+    SIGTERM handler that raises (a study's clean shutdown) meets the same fate. In the
+    main thread this context wraps the current Python-level SIGINT and SIGTERM handlers
+    to record the exception they raise, and :meth:`reraise` (or leaving the context
+    with a ``RuntimeError``) raises that exception instead. Ignored or default (C-level)
+    handlers are left alone.
     """
+
+    _SIGNALS = tuple(getattr(signal, nm) for nm in ("SIGINT", "SIGTERM") if hasattr(signal, nm))
 
     def __init__(self):
         self.caught: BaseException | None = None
-        self._previous = None
+        self._previous: dict = {}
 
     def __enter__(self):
         if threading.current_thread() is not threading.main_thread():
             return self  # signals are delivered to the main thread only
-        previous = signal.getsignal(signal.SIGINT)
-        if not callable(previous):
-            return self
+        for sig in self._SIGNALS:
+            previous = signal.getsignal(sig)
+            if callable(previous):
+                signal.signal(sig, self._wrap(previous))
+                self._previous[sig] = previous
+        return self
 
+    def _wrap(self, previous):
         def handler(signum, frame):
             try:
                 previous(signum, frame)
@@ -227,9 +312,7 @@ class _Interruptible:
                 self.caught = exc
                 raise
 
-        signal.signal(signal.SIGINT, handler)
-        self._previous = previous
-        return self
+        return handler
 
     def reraise(self):
         """Raise the recorded interrupt, if any (call from an ``except RuntimeError``)."""
@@ -237,9 +320,9 @@ class _Interruptible:
             raise self.caught.with_traceback(None) from None
 
     def __exit__(self, exc_type, exc, tb):
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
-            self._previous = None
+        for sig, previous in self._previous.items():
+            signal.signal(sig, previous)
+        self._previous = {}
         if exc_type is not None and issubclass(exc_type, RuntimeError):
             self.reraise()
         return False
@@ -342,10 +425,10 @@ class SimulationResult(Trajectory):
         k = min(int(np.searchsorted(grid, time, side="right")) - 1, grid.size - 2)
         j = d["seg_of"][k]
         with _Interruptible():
-            F = _integrator(d["inp"], d["models"][j], (1.0,), *d["tol"])
-            x = F(x0=d["X"][:, k], p=np.concatenate([d["p"], [grid[k], time - grid[k]],
-                                                     d["AB"][:, j]]))["xf"]
-        return np.asarray(x).ravel()[:2 * self.chain.n]
+            F, _ = _integrator(d["inp"], d["models"][j], (1.0,), *d["tol"], d["compiled"])
+            x = F({F.index_in("x0"): d["X"][:, k],
+                   F.index_in("p"): np.concatenate([d["p"], [grid[k], time - grid[k]], d["AB"][:, j]])})[0]
+        return x.ravel()[:2 * self.chain.n]
 
 
 def simulate(
@@ -364,6 +447,7 @@ def simulate(
     actuators=None,
     a0=None,
     locked=None,
+    compiled=None,
 ) -> SimulationResult:
     """Integrate the chain's forward dynamics with CVODES.
 
@@ -418,6 +502,13 @@ def simulate(
         While a joint is locked the motion is projected on the free joints; the
         trajectory's torque of that joint is then the net torque that holds it.
         Locked joints must start at rest relative to their proximal segment.
+    compiled : bool, optional
+        Whether CVODES may evaluate the right-hand side and its Jacobian as C code
+        compiled once per model structure (:mod:`ocp.codegen`; cached on disk). Default
+        (None): when a C compiler is found and ``OCP_COMPILE`` is not ``0``. ``False``
+        always uses CasADi's interpreter. The compiled functions are generated from the
+        same expressions, so the results agree to rounding; ``settings["compiled"]``
+        says which was used. Inputs given as functions of time are not compiled.
 
     Returns
     -------
@@ -446,6 +537,9 @@ def simulate(
     rtol, atol = _tolerance("rtol", rtol), _tolerance("atol", atol)
     max_num_steps = _step_limit(max_num_steps)
     events = _event_names(events)
+    if compiled is not None and not isinstance(compiled, (bool, np.bool_)):
+        raise TypeError(f"compiled: expected True, False or None, got {compiled!r}")
+    compiled = compilation_enabled() if compiled is None else bool(compiled)
     if actuators is not None:
         from .actuators import ArmActuators
 
@@ -470,7 +564,7 @@ def simulate(
     with _Interruptible() as interrupt:
         return _integrate(chain, t, inp, tau_in, q0, qd0, model, events,
                           (rtol, atol, method, max_num_steps), interrupt,
-                          np.zeros(0) if a0 is None else a0, release)
+                          np.zeros(0) if a0 is None else a0, release, compiled)
 
 
 def _locks(locked, n, qd0, t) -> np.ndarray:
@@ -494,14 +588,15 @@ def _locks(locked, n, qd0, t) -> np.ndarray:
     return release
 
 
-def _integrate(chain, t, inp, tau_in, q0, qd0, model, events, tol, interrupt, a0, release):
+def _integrate(chain, t, inp, tau_in, q0, qd0, model, events, tol, interrupt, a0, release,
+               compiled=False):
     """The body of :func:`simulate`, on validated arguments."""
     n, nu = model.n, model.nu
     rtol, atol, method, max_num_steps = tol
     knots = np.union1d(inp.knots(), release)
     knots = knots[(knots > t[0]) & (knots < t[-1])]
     bounds = np.concatenate([[t[0]], knots, [t[-1]]])
-    grid = np.union1d(t, knots)
+    grid = np.union1d(t, knots) if knots.size else t
     out_idx = np.searchsorted(grid, t)
     if isinstance(inp, TimeFunction):
         AB = np.zeros((2 * nu, bounds.size - 1))
@@ -514,10 +609,13 @@ def _integrate(chain, t, inp, tau_in, q0, qd0, model, events, tol, interrupt, a0
     models = [dataclasses.replace(model, locked=tuple(bool(r > b0) for r in release))
               if np.any(release > b0) else model for b0 in bounds[:-1]]
 
+    used = set()  # whether each integrator run was compiled
+
     def run(j, x_start, t_start, h, ab, s_grid):
-        F = _integrator(inp, models[j], s_grid, *tol)
+        F, is_compiled = _integrator(inp, models[j], s_grid, *tol, compiled)
+        used.add(is_compiled)
         try:
-            return np.asarray(F(x0=x_start, p=np.concatenate([p, [t_start, h], ab]))["xf"])
+            return F({F.index_in("x0"): x_start, F.index_in("p"): np.concatenate([p, [t_start, h], ab])})[0]
         except RuntimeError as exc:
             interrupt.reraise()  # Ctrl-C inside CVODES: KeyboardInterrupt, not a CVODES failure
             raise RuntimeError(f"CVODES failed to integrate from t = {t_start} s ({exc}); "
@@ -530,7 +628,7 @@ def _integrate(chain, t, inp, tau_in, q0, qd0, model, events, tol, interrupt, a0
     for j in range(bounds.size - 1):
         i0, i1 = np.searchsorted(grid, bounds[j]), np.searchsorted(grid, bounds[j + 1])
         h = bounds[j + 1] - bounds[j]
-        s_grid = tuple(np.round((grid[i0 + 1:i1 + 1] - bounds[j]) / h, 13))
+        s_grid = np.round((grid[i0 + 1:i1 + 1] - bounds[j]) / h, 13)
         X[:, i0 + 1:i1 + 1] = run(j, X[:, i0], bounds[j], h, AB[:, j], s_grid)
         seg_of[i0:i1] = j
 
@@ -542,26 +640,28 @@ def _integrate(chain, t, inp, tau_in, q0, qd0, model, events, tol, interrupt, a0
     # -- events ---------------------------------------------------------
     found = {}
     m = grid.size - 1
-    U = AB[:, seg_of]
-    P = np.repeat(p[:, None], m, 1)
     tf = inp if isinstance(inp, TimeFunction) else None
+    distinct = list(dict.fromkeys(models))  # the segments' models, each once
+    model_of = np.array([distinct.index(mod) for mod in models])[seg_of]  # per grid interval
+    U = AB[:, seg_of].T  # one row per grid interval: CasADi's column-major (2 nu, m)
     for ev in events:
         direction = EVENTS[ev][1]
         gl, gr = np.empty(m), np.empty(m)
         funs = {}
-        for mod in set(models):
-            idx = np.flatnonzero([models[seg_of[k]] == mod for k in range(m)])
-            fun = funs[mod] = _event_function(mod, ev, tf)
-            mapped = fun.map(idx.size)
-            gl[idx] = np.asarray(mapped(X[:, idx], U[:, idx], grid[None, idx], P[:, idx])[0]).ravel()
-            gr[idx] = np.asarray(mapped(X[:, idx + 1], U[:, idx], grid[None, idx + 1],
-                                        P[:, idx])[0]).ravel()
+        for i, mod in enumerate(distinct):
+            idx = np.flatnonzero(model_of == i)
+            funs[mod] = _event_function(mod, ev, tf)
+            if not idx.size:
+                continue
+            mapped = _mapped_event(mod, ev, tf, idx.size)
+            gl[idx] = mapped({0: X[:, idx].T, 1: U[idx], 2: grid[idx], 3: p})[0].ravel()
+            gr[idx] = mapped({0: X[:, idx + 1].T, 1: U[idx], 2: grid[idx + 1], 3: p})[0].ravel()
         cross = (gl * gr < 0) | ((gr == 0) & (gl != 0))
         if direction > 0:
             cross &= gr > gl
         elif direction < 0:
             cross &= gr < gl
-        found[ev] = np.array([_refine(funs[models[seg_of[k]]], step_to, grid, U[:, k], p, k,
+        found[ev] = np.array([_refine(funs[models[seg_of[k]]], step_to, grid, U[k], p, k,
                                       gl[k], gr[k]) for k in np.flatnonzero(cross)])
 
     for nm, r in zip(joint_names(n), release):  # release of a locked joint: an event too
@@ -574,19 +674,19 @@ def _integrate(chain, t, inp, tau_in, q0, qd0, model, events, tol, interrupt, a0
         # net joint torques at the output times, on the segment that starts there
         seg_out = np.minimum(np.searchsorted(bounds, t, side="right") - 1, bounds.size - 2)
         tau_out = np.empty((t.size, n))
-        for mod in set(models):
-            idx = np.flatnonzero([models[j] == mod for j in seg_out])
+        seg_model = np.array([distinct.index(mod) for mod in models])[seg_out]
+        for i, mod in enumerate(distinct):
+            idx = np.flatnonzero(seg_model == i)
             if idx.size:
-                f = _net_torque_function(mod, tf).map(idx.size)
-                tau_out[idx] = np.asarray(f(X[:, out_idx[idx]], AB[:, seg_out[idx]], t[None, idx],
-                                            np.repeat(p[:, None], idx.size, 1))).T
+                f = _mapped_net_torque(mod, tf, idx.size)
+                tau_out[idx] = f({0: X[:, out_idx[idx]].T, 1: AB[:, seg_out[idx]].T, 2: t[idx], 3: p})[0].T
         if model.actuators is not None:
             act = model.actuators
             extra = {nm: tau_in[:, i] for i, nm in enumerate(act.control_names)}
             extra.update({nm: X[2 * n + i, out_idx] for i, nm in enumerate(act.state_names)})
     traj = Trajectory.from_states(chain, t, X[:n, out_idx].T, X[n:2 * n, out_idx].T,
                                   tau_out, work=X[-1, out_idx], convention=model.convention,
-                                  extra=extra)
+                                  extra=extra, compiled=None if compiled else False)
     res = SimulationResult(**traj.__dict__, events=found, settings={
         "integrator": "cvodes", "method": method, "rtol": rtol, "atol": atol,
         "max_num_steps": max_num_steps, "input": type(inp).__name__,
@@ -594,9 +694,11 @@ def _integrate(chain, t, inp, tau_in, q0, qd0, model, events, tol, interrupt, a0
         "event_tolerance_s": _EVENT_TOL,
         "actuators": None if model.actuators is None else model.actuators.to_dict(),
         "locked_until_s": {nm: float(r) for nm, r in zip(joint_names(n), release) if r > t[0]},
+        "compiled": used == {True},
     })
 
-    res._dense = dict(grid=grid, X=X, AB=AB, seg_of=seg_of, p=p, inp=inp, models=models, tol=tol)
+    res._dense = dict(grid=grid, X=X, AB=AB, seg_of=seg_of, p=p, inp=inp, models=models, tol=tol,
+                      compiled=compiled)
     return res
 
 

@@ -61,14 +61,17 @@ class Trajectory:
 
     @classmethod
     def from_states(cls, chain: Chain, t, q, qd, tau_joint, work=None,
-                    convention: str = "joint", extra: dict | None = None) -> "Trajectory":
+                    convention: str = "joint", extra: dict | None = None,
+                    compiled: bool | None = None) -> "Trajectory":
         """Complete a trajectory from states and joint torques.
 
         Accelerations come from the forward dynamics, energies from the
-        energy function. ``work`` defaults to the cumulative trapezoidal
-        integral of the power ``Q . q'`` (pass an exact one when known).
+        energy function, all in one batched evaluation (compiled when available, see
+        :class:`~ocp.dynamics.Dynamics`; ``compiled=False`` forces the interpreter).
+        ``work`` defaults to the cumulative trapezoidal integral of the power
+        ``Q . q'`` (pass an exact one when known).
         """
-        dyn = dynamics_for(chain)
+        dyn = dynamics_for(chain, compiled)
         t = np.asarray(t, dtype=float)
         q, qd = np.atleast_2d(q).astype(float), np.atleast_2d(qd).astype(float)
         tau = np.atleast_2d(tau_joint).astype(float)

@@ -253,3 +253,44 @@ def test_ctrl_c_raises_keyboard_interrupt():
     assert "RuntimeError" not in err, err
     assert out.strip() == "KeyboardInterrupt", (out, err)
     assert proc.returncode == 130, err
+
+
+_SIGTERM_CHILD = r"""
+import signal, sys
+class Terminated(BaseException):
+    pass
+def on_term(signum, frame):  # a study's clean shutdown: raise, unwind, exit 143
+    raise Terminated()
+signal.signal(signal.SIGTERM, on_term)
+from ocp.model import paper_arm
+from ocp.simulate import simulate
+kw = dict(events=(), rtol=1e-12, atol=1e-12, max_num_steps=10**9)
+simulate(paper_arm(), [0.0, 0.01], [0.0, 0.0], [0.3, -1.0], [2.0, -3.0], **kw)
+print("ready", flush=True)
+try:
+    simulate(paper_arm(), [0.0, 1e6], [0.0, 0.0], [0.3, -1.0], [2.0, -3.0], **kw)
+except Terminated:
+    print("Terminated", flush=True)
+    sys.exit(143)
+print("finished", flush=True)
+"""
+
+
+@pytest.mark.skipif(not hasattr(signal, "SIGTERM") or sys.platform == "win32", reason="POSIX signals")
+def test_sigterm_handler_exception_surfaces_from_cvodes():
+    """A Python SIGTERM handler's exception raised inside CVODES reaches the caller as
+    itself, not as a 'CVODES failed' RuntimeError (CV_RHSFUNC_FAIL / CV_LSETUP_FAIL)."""
+    proc = subprocess.Popen([sys.executable, "-c", _SIGTERM_CHILD], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "ready", proc.stderr.read()
+        time.sleep(0.5)
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert "try a looser" not in err and "RuntimeError" not in err, err
+    assert out.strip() == "Terminated", (out, err)
+    assert proc.returncode == 143, err
