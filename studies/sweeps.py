@@ -1,0 +1,288 @@
+"""Sweeps: optimal speed and whip share against elbow strength and forearm mass.
+
+Four parameter sweeps (``ocp.sweep``), each point a verified optimum found by a seeded
+multi-start with continuation along the sweep (docs/sweeps.md):
+
+* ``paper_elbow``: the paper's arm, scenario ``opt_elbow_15_rom`` (distal CM speed at the
+  free strike's first straight-arm instant T*, 30 N m at the shoulder, the elbow's range of
+  motion), the elbow-torque limit ``tau_max.elbow`` from 0 to 1.5 times the scenario's
+  15 N m;
+* ``paper_mass``: the same scenario, the forearm+hand mass ``chain.forearm_hand.mass_kg``
+  from 0.5 to 2 times the paper's 0.5 kg, its inertia scaled with it (same radius of
+  gyration);
+* ``human_strength``: the human strike of docs/human_strike.md (de Leva male arm, two
+  segments, muscle-like actuators with activation dynamics, forward hand velocity at a free
+  release in [0.05, 0.40] s), the elbow's strength ``actuators.elbow.strength`` (both
+  directions' isometric torques) from 0.1 to 1.5 times the default; a strength of exactly 0
+  is refused by the muscle model (tau_iso > 0), 0.1 is the weakest elbow swept;
+* ``human_mass``: the same human strike, the forearm+hand mass from 0.5 to 1.5 times de
+  Leva's, inertia scaled with it.
+
+Usage::
+
+    python studies/sweeps.py [--out DIR] [--quick] [--workers W] [--executor E] [--scheduler ADDR]
+
+Outputs (atomically, in ``--out``, default ``results/sweeps/``, or ``results/quick/sweeps/``
+with ``--quick``): one sweep directory per sweep (``<name>/sweep.csv``, ``sweep.json``,
+``points/``, ``trajectories/``, ``speed.png``, ``whip_share.png``; columns in
+docs/sweeps.md), ``sweeps.png`` (all four), ``summary.json`` and ``report.md``. Exit status
+0, 2 on a usage error (an unwritable ``--out`` is found before any computing), 130 on Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # headless: the study writes PNG files
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ocp.actuators import default_arm_actuators  # noqa: E402
+from ocp.io import (  # noqa: E402
+    StudyError,
+    atomic_output_dir,
+    check_writable,
+    default_output,
+    run_study,
+    versions,
+    write_json,
+)
+from ocp.model import de_leva_arm, human_rom, paper_arm  # noqa: E402
+from ocp.parameters import get_parameter, parameter_unit  # noqa: E402
+from ocp.problem import StrikeProblem  # noqa: E402
+from ocp.scenarios import canonical_scenarios  # noqa: E402
+from ocp.simulate import simulate  # noqa: E402
+from ocp.strike import VerifyOptions  # noqa: E402
+from ocp.sweep import Sweep, run_sweep  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+STUDY = "sweeps"
+SCENARIO = "opt_elbow_15_rom"
+
+# the human strike of docs/human_strike.md (studies/human_strike.py), two segments, male
+SHOULDER0_DEG = 100.0          # upper arm 10 deg in front of the vertical
+ELBOW0_RAD = 2.0               # elbow flexed 2 rad
+HORIZON = (0.05, 0.40)         # s: bounds of the release time
+RELEASE_ALPHA_MAX = math.pi    # rad: the upper arm has not passed the forward horizontal
+DIRECTION = (1.0, 0.0)         # forward horizontal
+
+DEFAULTS = {
+    "full": dict(paper=dict(N=40, n_starts=8, n_screen=200, chunk_size=8, max_N=320),
+                 human=dict(N=24, n_starts=4, n_screen=60, chunk_size=4, max_N=120),
+                 paper_elbow=16, paper_mass=13, human_strength=8, human_mass=5),
+    "quick": dict(paper=dict(N=20, n_starts=2, n_screen=0, chunk_size=2, max_N=80),
+                  human=dict(N=16, n_starts=2, n_screen=0, chunk_size=2, max_N=64),
+                  paper_elbow=4, paper_mass=3, human_strength=3, human_mass=0),
+}
+
+
+def paper_problem() -> StrikeProblem:
+    chain = paper_arm()
+    free = simulate(chain, np.linspace(0, 1, 1001), [30.0, 0.0], (math.pi / 4, 0.0),
+                    events=("straight",))
+    sc = next(s for s in canonical_scenarios() if s.name == SCENARIO)
+    return sc.problem(chain, free.first("straight"))
+
+
+def human_problem() -> StrikeProblem:
+    chain = de_leva_arm("male")
+    q1 = math.radians(SHOULDER0_DEG)
+    rom = {"shoulder": (0.5 * math.pi, 1.5 * math.pi), "elbow": human_rom(2)[1]}
+    return StrikeProblem(chain, horizon=HORIZON, actuators=default_arm_actuators("male"),
+                         objective="hand_speed", direction=DIRECTION, x0=(q1, q1 - ELBOW0_RAD, 0.0, 0.0),
+                         rom=rom, terminal_bounds={"alpha": (-np.inf, RELEASE_ALPHA_MAX)})
+
+
+def mass_points(problem: StrikeProblem, factors) -> list[dict]:
+    """Forearm+hand masses ``factor x`` the base's, inertia about the CM scaled alike."""
+    m0 = get_parameter(problem, "chain.forearm_hand.mass_kg")
+    i0 = get_parameter(problem, "chain.forearm_hand.inertia_kgm2")
+    return [{"chain.forearm_hand.mass_kg": m0 * f, "chain.forearm_hand.inertia_kgm2": i0 * f}
+            for f in factors]
+
+
+def sweeps(cfg: dict, seed: int) -> dict[str, Sweep]:
+    paper, human = paper_problem(), human_problem()
+
+    def settings(kind):
+        s = dict(cfg[kind])
+        max_N = s.pop("max_N")
+        return dict(s, seed=seed, verify=VerifyOptions(max_N=max_N))
+
+    out = {}
+    if cfg["paper_elbow"]:
+        e0 = get_parameter(paper, "tau_max.elbow")
+        out["paper_elbow"] = Sweep(base=paper, axes={
+            "tau_max.elbow": np.linspace(0.0, 1.5 * e0, cfg["paper_elbow"])}, **settings("paper"))
+    if cfg["paper_mass"]:
+        out["paper_mass"] = Sweep(base=paper, points=mass_points(
+            paper, np.linspace(0.5, 2.0, cfg["paper_mass"])), **settings("paper"))
+    if cfg["human_strength"]:
+        out["human_strength"] = Sweep(base=human, axes={
+            "actuators.elbow.strength": np.linspace(0.1, 1.5, cfg["human_strength"])},
+            **settings("human"))
+    if cfg["human_mass"]:
+        out["human_mass"] = Sweep(base=human, points=mass_points(
+            human, np.linspace(0.5, 1.5, cfg["human_mass"])), **settings("human"))
+    return out
+
+
+TITLES = {"paper_elbow": "paper's arm: elbow-torque limit", "paper_mass": "paper's arm: forearm+hand mass",
+          "human_strength": "human arm (de Leva male): elbow strength",
+          "human_mass": "human arm (de Leva male): forearm+hand mass"}
+SPEEDS = {"paper_elbow": "distal CM speed at T* (m/s)", "paper_mass": "distal CM speed at T* (m/s)",
+          "human_strength": "forward hand velocity at release (m/s)",
+          "human_mass": "forward hand velocity at release (m/s)"}
+
+
+def overview_figure(tables: dict, path: Path) -> None:
+    """Speed and whip share of every sweep against its first parameter."""
+    fig, axes = plt.subplots(2, len(tables), figsize=(3.6 * len(tables), 6.0), squeeze=False)
+    for k, (name, (sw, table)) in enumerate(tables.items()):
+        x = sw.names[0]
+        t = table.sort_values(x)
+        ok = t["success"].astype(bool)
+        unit = parameter_unit(x)
+        for row, (col, label) in enumerate((("speed_final", SPEEDS[name]),
+                                            ("whip_share", "whip share (1)"))):
+            ax = axes[row, k]
+            ax.plot(t[x], t[col], "-", color="C0", lw=1.2)
+            ax.plot(t[x][ok], t[col][ok], "o", ms=4, color="C0")
+            ax.plot(t[x][~ok], t[col][~ok], "o", ms=5, mfc="none", color="C3", label="not verified")
+            ax.set_xlabel(f"{x} ({'dimensionless' if unit == '1' else unit})", fontsize=8)
+            ax.set_ylabel(label, fontsize=8)
+            ax.grid(alpha=0.3)
+            if row == 0:
+                ax.set_title(TITLES[name], fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def describe(name: str, sw: Sweep, table) -> list[str]:
+    x = sw.names[0]
+    t = table.sort_values(x)
+    lo, hi = t.iloc[0], t.iloc[-1]
+    unit = parameter_unit(x)
+    u = "" if unit == "1" else f" {unit}"
+    lines = [f"### {TITLES[name]}", "",
+             f"{len(t)} points, {int(t['success'].sum())} verified. From {x} = {lo[x]:.4g}{u} to "
+             f"{hi[x]:.4g}{u} the optimum goes from {lo['speed_final']:.3f} to "
+             f"{hi['speed_final']:.3f} m/s and the whip share from {lo['whip_share']:.3f} to "
+             f"{hi['whip_share']:.3f}.", ""]
+    d = np.diff(t["speed_final"].to_numpy(float))
+    lines += [f"Speed changes monotonically along the sweep: {bool(np.all(d >= 0) or np.all(d <= 0))} "
+              f"(largest step against the trend {_against(d):.3g} m/s).", ""]
+    jumps = np.flatnonzero(np.abs(np.diff(t["whip_share"].to_numpy(float))) > 0.1)
+    if jumps.size:
+        at = ", ".join(f"{t[x].iloc[j]:.4g} -> {t[x].iloc[j + 1]:.4g}" for j in jumps)
+        lines += [f"The whip share jumps by more than 0.1 between neighbouring points ({at}) while "
+                  "the speed changes smoothly: there the optimum switches between strategies of "
+                  "nearly equal speed that use the elbow differently, so the share of a single "
+                  "optimum is not a smooth function of the parameter.", ""]
+    if sw.base.free_time:
+        lo_T, hi_T = sw.base.horizon_bounds
+        at_bound = int(((t["horizon_s"] - lo_T).abs() <= 1e-6 * hi_T).sum()
+                       + ((t["horizon_s"] - hi_T).abs() <= 1e-6 * hi_T).sum())
+        lines += [f"Release time free in [{lo_T:g}, {hi_T:g}] s: at a bound at {at_bound} of "
+                  f"{len(t)} points (there the optimum lies at or beyond the bound).", ""]
+    cols = [x, "speed_final", "whip_share", "horizon_s", "status", "chosen_start_kind",
+            "mesh_intervals"]
+    lines += ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for _, r in t.iterrows():
+        lines.append("| " + " | ".join(f"{r[c]:.4g}" if isinstance(r[c], float) else str(r[c])
+                                       for c in cols) + " |")
+    return lines + [""]
+
+
+def _against(d: np.ndarray) -> float:
+    if d.size == 0:
+        return 0.0
+    trend = np.sign(d.sum()) or 1.0
+    bad = d[np.sign(d) == -trend]
+    return float(np.abs(bad).max()) if bad.size else 0.0
+
+
+def write_report(path: Path, tables: dict, cfg: dict, quick: bool, wall: float) -> None:
+    L = ["# Sweeps: optimal speed and whip share against elbow strength and forearm mass", ""]
+    if quick:
+        L += ["**Quick mode**: few points, few starts, coarse meshes; a smoke test, not results.", ""]
+    L += ["Every point is a verified optimum (re-simulated by CVODES, mesh refined until speed and "
+          "states agree to 1 %), found by a seeded multi-start with warm starts from the "
+          "neighbouring points' optima (continuation along the sweep; docs/sweeps.md). The whip "
+          "share is the energy passed to the forearm through the elbow over the forearm's energy "
+          "gain (1: all of it is whip, the elbow's own torque does no net work on the forearm).",
+          "", f"Settings: {cfg['paper']} (paper's arm), {cfg['human']} (human arm); "
+          f"wall time {wall:.0f} s.", ""]
+    L += ["The paper's arm sweeps use the scenario `opt_elbow_15_rom` (with the elbow's range of "
+          "motion): without it the optimum is strongly multimodal and needs heavy refinement "
+          "(docs/scenarios.md). The human elbow's strength starts at 0.1, as a strength of 0 is "
+          "refused by the muscle model (isometric torques must be > 0); a relaxed elbow is the "
+          "human-strike study's `free_whip` strategy (docs/human_strike.md).", ""]
+    for name, (sw, table) in tables.items():
+        L += describe(name, sw, table)
+    path.write_text("\n".join(L) + "\n")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", type=Path, default=None,
+                    help="output directory (default results/sweeps/, or results/quick/sweeps/ "
+                         "with --quick)")
+    ap.add_argument("--quick", action="store_true", help="few points and starts (a smoke test)")
+    ap.add_argument("--seed", type=int, default=2026, help="root seed of the sweeps (>= 0)")
+    ap.add_argument("--workers", type=int, default=None,
+                    help="worker processes (default: all cores)")
+    ap.add_argument("--executor", choices=("local", "dask", "serial"), default="local",
+                    help="where the points are solved (default local worker processes)")
+    ap.add_argument("--scheduler", default=None,
+                    help="address of an existing Dask scheduler (implies --executor dask)")
+    args = ap.parse_args(argv)
+    if args.seed < 0:
+        ap.error("--seed must be >= 0")
+    if args.workers is not None and args.workers < 1:
+        ap.error("--workers must be >= 1")
+    executor = "dask" if args.scheduler else args.executor
+    out = args.out or default_output(ROOT, STUDY, args.quick)
+    check_writable(out)  # before any computing
+    cfg = DEFAULTS["quick" if args.quick else "full"]
+    t0 = time.perf_counter()
+    plan = sweeps(cfg, args.seed)
+    workers = None if args.scheduler else (args.workers or os.cpu_count() or 1)
+    sizes = ", ".join(f"{k}: {len(s)} points" for k, s in plan.items())
+    print(f"sweeps: {'quick' if args.quick else 'full'} run, {sizes} -> {out}", flush=True)
+    tables = {}
+    with atomic_output_dir(out) as tmp:
+        for name, sw in plan.items():
+            print(f"  {name}: {sw!r}", flush=True)
+            try:
+                table = run_sweep(sw, tmp / name, executor=executor, workers=workers,
+                                  scheduler=args.scheduler, progress=True)
+            except ValueError as exc:
+                raise StudyError(str(exc)) from None
+            tables[name] = (sw, table)
+        overview_figure(tables, tmp / "sweeps.png")
+        wall = time.perf_counter() - t0
+        write_json(tmp / "summary.json", {
+            "study": STUDY, "quick": args.quick, "seed": args.seed, "executor": executor,
+            "workers": workers, "wall_time_s": wall,
+            "sweeps": {name: {"settings": sw.to_dict(), "points": len(sw),
+                              "verified": int(t["success"].sum()),
+                              "speed_range_m_s": [float(t["speed_final"].min()),
+                                                  float(t["speed_final"].max())]}
+                       for name, (sw, t) in tables.items()},
+            "versions": versions()})
+        write_report(tmp / "report.md", tables, cfg, args.quick, wall)
+    print(f"sweeps: wrote {out} in {time.perf_counter() - t0:.1f} s", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(run_study(main))
