@@ -20,6 +20,7 @@ run: $(STAMP)
 	MPLBACKEND=Agg $(PY) studies/paper_forward.py
 	@if [ -f studies/free_vs_optimal.py ]; then MPLBACKEND=Agg $(PY) studies/free_vs_optimal.py; fi
 	@if [ -f studies/human_strike.py ]; then MPLBACKEND=Agg $(PY) studies/human_strike.py; fi
+	@if [ -f studies/sweeps.py ]; then MPLBACKEND=Agg $(PY) studies/sweeps.py; fi
 
 test: $(STAMP)
 	MPLBACKEND=Agg $(PY) -m pytest
@@ -28,6 +29,7 @@ bench: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[bench]'
 	$(PY) benchmarks/forward.py
 	@if [ -f benchmarks/ocp.py ]; then $(PY) benchmarks/ocp.py; fi
+	@for b in benchmarks/mesh_scaling.py benchmarks/sweep.py; do if [ -f $$b ]; then $(PY) $$b; fi; done
 
 clean:
 	rm -rf $(VENV) .pytest_cache
