@@ -23,7 +23,9 @@ scripts, which use it too. See docs/cli.md.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from .io import EXIT_INTERRUPTED, EXIT_TERMINATED, EXIT_USAGE, StudyError, run_study
@@ -47,6 +49,87 @@ EXIT_CODES = {
 }
 
 _EPILOG = "exit status:\n" + "\n".join(f"  {k:>3}  {v}" for k, v in EXIT_CODES.items())
+
+
+class _InterruptGuard:
+    """Make a Ctrl-C (or SIGTERM) that CasADi swallows stop the run all the same.
+
+    CasADi checks for signals from inside IPOPT (``PyErr_CheckSignals``): the Python
+    handler's ``KeyboardInterrupt`` (or the SIGTERM handler's exception) is caught there
+    as a C++ ``KeyboardInterruptException``, the solve returns early as a failed start,
+    and the multi-start goes on to the next start, so a Ctrl-C did not stop ``ocp run``.
+    Within this context the SIGINT and SIGTERM handlers, once their exception is raised,
+    arm a trace function: at every Python function call, unless that exception is being
+    handled there (it propagates), the same kind of exception is raised again, from Python
+    code, until one propagates (a Python callback CasADi makes, such as its output written
+    to a Python stream, swallows it too); then the trace function removes itself, so the
+    cleanup code handling the interrupt runs undisturbed. The guard is removed on exit.
+    """
+
+    _SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self):
+        self._previous = {}
+        self._armed = False
+        self._trace = self._profile = None
+
+    def __enter__(self):
+        if threading.current_thread() is not threading.main_thread():
+            return self
+        for sig in self._SIGNALS:
+            prev = signal.getsignal(sig)
+            if callable(prev):  # a Python handler that raises (SIG_IGN / SIG_DFL are left alone)
+                self._previous[sig] = prev
+                signal.signal(sig, self._wrap(prev))
+        return self
+
+    def __exit__(self, *exc):
+        self._disarm()
+        for sig, prev in self._previous.items():
+            signal.signal(sig, prev)
+        return False
+
+    def _disarm(self):
+        if self._armed:
+            self._armed = False
+            sys.setprofile(self._profile)
+            sys.settrace(self._trace)
+
+    def _wrap(self, previous):
+        def handler(signum, frame):
+            try:
+                previous(signum, frame)
+            except BaseException as exc:
+                self._arm(exc, sys._getframe())
+                raise
+        return handler
+
+    def _arm(self, exc: BaseException, handler_frame):
+        if self._armed:
+            return
+        self._armed, self._trace, self._profile = True, sys.gettrace(), sys.getprofile()
+        raised = [exc]
+
+        def trace(frame, event, arg):
+            if event != "call" or frame is handler_frame or frame.f_back is handler_frame:
+                return None  # the handlers themselves
+            e = sys.exc_info()[1]
+            while e is not None:  # it propagates: the code here is handling it
+                if any(e is x for x in raised):
+                    self._disarm()
+                    return None
+                e = e.__context__
+            # swallowed (by CasADi): raise it again, here (Python unsets a trace function
+            # that raises: the profile function below sets it again until one propagates)
+            raised.append(type(exc)())
+            raise raised[-1]
+
+        def profile(frame, event, arg):  # never raises (Python would unset it)
+            if self._armed and sys.gettrace() is not trace:
+                sys.settrace(trace)
+
+        sys.setprofile(profile)
+        sys.settrace(trace)
 
 
 def _version() -> str:
@@ -76,7 +159,8 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--quick", action="store_true",
                        help="a smoke run: the [search.quick] settings (few starts, coarse mesh)")
         p.add_argument("--workers", type=_positive_int, default=None, metavar="N",
-                       help="parallel worker processes (default the file's [search] workers, or 1)")
+                       help="parallel worker processes (default the file's [search] workers, else the "
+                            "machine's cores, at most the number of starts; the result is the same)")
         p.add_argument("--quiet", "-q", action="store_true", help="no progress bars nor step lines")
 
     p = sub.add_parser("run", formatter_class=fmt, epilog=_EPILOG,
@@ -269,9 +353,10 @@ def main(argv=None) -> int:
     def dispatch(_argv) -> int:
         if args.command == "check":
             return _cmd_check(args)
-        if args.command == "animate":
-            return _cmd_animate(args)
-        return _cmd_run(args, sweep=args.command == "sweep")
+        with _InterruptGuard():
+            if args.command == "animate":
+                return _cmd_animate(args)
+            return _cmd_run(args, sweep=args.command == "sweep")
 
     return run_study(dispatch, None, name=f"ocp {args.command}")
 

@@ -36,7 +36,7 @@ import pandas as pd
 from .io import StudyError, atomic_output_dir, check_writable, versions, write_json
 from .studyfile import Study
 
-__all__ = ["run_study_file", "default_out", "RunResult"]
+__all__ = ["run_study_file", "default_out", "default_workers", "RunResult"]
 
 
 @dataclasses.dataclass
@@ -65,6 +65,36 @@ def default_out(study: Study, quick: bool, root: str | Path | None = None) -> Pa
     return root / "results" / ("quick" if quick else "") / study.name
 
 
+def default_workers(study: Study, quick: bool = False) -> int:
+    """Worker processes of a run when neither ``--workers`` nor ``[search] workers`` says.
+
+    The cores this process may use (``os.sched_getaffinity``, else ``os.cpu_count()``), as the
+    study scripts do, but no more than the largest number of starts of one multi-start of the
+    study (a start is the unit of parallel work); 1 means serial, in this process. The result
+    is the same whatever the number of workers.
+
+    Parameters
+    ----------
+    study : Study
+    quick : bool
+        Count the starts of the ``--quick`` settings.
+
+    Returns
+    -------
+    int
+    """
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    if study.kind in ("forward", "sweep"):
+        return max(1, cores)
+    starts = [study.search(quick)["n_starts"]]
+    for r in study.data.get("scenarios", ()):
+        starts.append(study.search(quick, r["name"])["n_starts"])
+    return max(1, min(cores, max(starts)))
+
+
 def run_study_file(study: Study, out: str | Path | None = None, *, quick: bool = False,
                    workers: int | None = None, executor: str | None = None,
                    scheduler: str | None = None, progress: bool = True,
@@ -82,7 +112,9 @@ def run_study_file(study: Study, out: str | Path | None = None, *, quick: bool =
         :data:`ocp.studyfile.QUICK_SEARCH`), figures at 70 dpi; a sweep keeps the first
         and last value of each axis (or the first two points).
     workers : int, optional
-        Processes solving starts (optimal, scenarios) or sweep points; default the file's.
+        Processes solving starts (optimal, scenarios) or sweep points; default the file's
+        (``[search] workers``, ``[sweep] workers``), else :func:`default_workers` for strikes
+        and the sweep's own default for sweeps.
     executor : {"local", "dask", "serial"}, optional
         Sweeps only: overrides the file's; ``scheduler`` implies ``"dask"``.
     scheduler : str, optional
@@ -240,7 +272,7 @@ def _run_forward(study: Study, out: Path, *, quick, progress, say, **_):
                                           f"{fs['extended_s']:g} s, {len(extrema)} extrema"),
                          tmp / "joint_angle_long.png", dpi)
         if study.data["outputs"]["animation"]:
-            _animate(tmp / "trajectory.csv", tmp / "animations", progress)
+            _animate(tmp / "trajectory.csv", tmp, out, "animations", chain, say)
         write_json(tmp / "summary.json", {
             "study": study.name, "kind": "forward", "quick": quick, "file": study.file,
             "summary": row, "events": {e: sim.events[e].tolist() for e in fs["events"]},
@@ -316,7 +348,9 @@ def _run_strikes(study: Study, out: Path, *, quick, workers, progress, say, **_)
     first = next(iter(problems.values()))
     ocp = StrikeOCP(n_segments=first.n, N=base["N"], roots=base["roots"], degree=base["degree"],
                     actuators=first.actuators)
-    workers = workers or base["workers"]
+    workers = workers or base.get("workers") or default_workers(study, quick)
+    say(f"  {workers} worker process{'es' if workers > 1 else ''}"
+        + (" (the machine's cores; --workers N to change)" if not base.get("workers") else ""))
     pool = WorkerPool(ocp, workers) if workers > 1 else None
     seeds = {}
     results = {}
@@ -363,14 +397,21 @@ def _run_strikes(study: Study, out: Path, *, quick, workers, progress, say, **_)
         raise
     if pool is not None:
         pool.close()
-    sens = {}
+    sens, sens_skipped = {}, {}
     if study.data["outputs"]["sensitivities"]:
         from .sensitivity import sensitivities
 
         for nm, r in results.items():
-            if r.success:
+            if not r.success:
+                sens_skipped[nm] = f"the optimum is not verified ({r.status})"
+            else:
                 say(f"  sensitivities of {nm}")
-                sens[nm] = sensitivities(ocp, r)
+                try:
+                    sens[nm] = sensitivities(ocp, r)
+                except ValueError as exc:  # the re-solve failed or moved to another optimum
+                    sens_skipped[nm] = str(exc)
+            if nm in sens_skipped:
+                say(f"  sensitivities of {nm} skipped: {sens_skipped[nm]}")
     ref_speed = None if ref is None else float(ref.sim.cm_speed[-1])
     rows = [] if ref is None else [_reference_row(ref, first.n)]
     for r in rows_in:
@@ -384,11 +425,13 @@ def _run_strikes(study: Study, out: Path, *, quick, workers, progress, say, **_)
     for nm, r in results.items():
         if r.resim is not None:
             trajs[nm] = r.resim
-    _write_strikes(study, out, quick, table, results, trajs, sens, seeds, base, ocp, verify, progress)
+    _write_strikes(study, out, quick, table, results, trajs, sens, sens_skipped, seeds, base, ocp,
+                   verify, workers, say)
     return _result(out, table, all(r.success for r in results.values()))
 
 
-def _write_strikes(study, out, quick, table, results, trajs, sens, seeds, search, ocp, verify, progress):
+def _write_strikes(study, out, quick, table, results, trajs, sens, sens_skipped, seeds, search, ocp,
+                   verify, workers, say):
     from .analysis import energy_flow, induced_accelerations
     from .plotting import overlay_histories, speed_bars, stick_figures_side_by_side, torque_histories
 
@@ -427,9 +470,10 @@ def _write_strikes(study, out, quick, table, results, trajs, sens, seeds, search
                                     "the final time"), tmp / "speed_bars.png", dpi)
         if o["animation"]:
             for nm in trajs:
-                _animate(tmp / "trajectories" / f"{nm}.csv", tmp / "animations", progress)
+                _animate(tmp / "trajectories" / f"{nm}.csv", tmp, out, "animations", study.chain, say)
         write_json(tmp / "summary.json", {
             "study": study.name, "kind": study.kind, "quick": quick, "file": study.file,
+            "chain": study.chain.to_dict(), "workers": workers,
             "search": search, "seeds": seeds, "verification": dataclasses.asdict(verify),
             "solver": ocp.solver_settings.to_dict(), "mesh": {k: v for k, v in ocp.config().items()
                                                               if k != "actuators"},
@@ -438,11 +482,51 @@ def _write_strikes(study, out, quick, table, results, trajs, sens, seeds, search
             "results": {nm: {"problem": r.problem, "status": r.status, "message": r.message,
                              "speed_final": r.speed_final, "verification": r.verification,
                              "search": r.search, "settings": r.settings} for nm, r in results.items()},
+            "sensitivities": None if not o["sensitivities"] else {
+                "computed": {nm: {"file": f"sensitivities/{nm}.csv", "of": df.attrs.get("of"),
+                                  "optimum": df.attrs.get("optimum")} for nm, df in sens.items()},
+                "skipped": sens_skipped},
             "versions": versions()})
-        _strikes_report(tmp / "report.md", study, table, search, quick, verify)
+        _strikes_report(tmp / "report.md", study, table, search, quick, verify, results, sens,
+                        sens_skipped)
 
 
-def _strikes_report(path, study, table, search, quick, verify):
+def _at_bound_notes(results) -> list[str]:
+    """Strikes with a free final time that ended at one of its bounds (the optimum is the
+    bound's: widening it would change the answer)."""
+    notes = []
+    for nm, r in results.items():
+        h = r.problem.horizon
+        if isinstance(h, tuple) and r.success:
+            for side, b in (("lower", h[0]), ("upper", h[1])):
+                if abs(r.horizon - b) <= 1e-6 * max(1.0, abs(b)):
+                    notes.append(f"`{nm}`: the free final time ended at its {side} bound, {b:.4f} s: "
+                                 f"the optimum is limited by the bound (horizon_s = [{h[0]:.4g}, "
+                                 f"{h[1]:.4g}] s); widen it to see whether the strike is better "
+                                 "beyond.")
+    return notes
+
+
+def _sensitivity_lines(sens, skipped, top=5) -> list[str]:
+    L = ["", "## Sensitivities", "",
+         "Elasticity: % change of the optimum's objective per % change of the parameter, from "
+         "IPOPT's multipliers (envelope theorem, docs/sensitivities.md); every parameter in "
+         "`sensitivities/<name>.csv` (columns `parameter`, `value`, `unit`, `derivative`, "
+         "`elasticity`, ...)."]
+    for nm, df in sens.items():
+        of = df.attrs.get("of", "speed_final")
+        d = df.assign(_a=df["elasticity"].abs()).sort_values("_a", ascending=False).head(top)
+        L += ["", f"`{nm}` (of `{of}`), the {len(d)} largest of {len(df)}:", "",
+              "| parameter | value | unit | derivative (per unit) | elasticity |", "|---|---|---|---|---|"]
+        L += [f"| {r['parameter']} | {r['value']:.4g} | {r['unit']} | {r['derivative']:.4g} | "
+              f"{r['elasticity']:+.3f} |" for _, r in d.iterrows()]
+    if skipped:
+        L += ["", "Skipped (no sensitivities written): "
+              + "; ".join(f"`{nm}`: {why}" for nm, why in skipped.items())]
+    return L
+
+
+def _strikes_report(path, study, table, search, quick, verify, results=None, sens=None, skipped=None):
     gain = next((c for c in table.columns if c.startswith("gain_vs_")), None)
     L = [f"# {study.name}", ""]
     if quick:
@@ -473,6 +557,12 @@ def _strikes_report(path, study, table, search, quick, verify):
     L += ["", "Every optimum is verified." if bad.empty else
           "NOT VERIFIED: " + "; ".join(f"{r['scenario']} ({r['status']}: {r['message']})"
                                        for _, r in bad.iterrows())]
+    notes = _at_bound_notes(results or {})
+    if notes:
+        L += [""] + [f"Note: {n}" for n in notes]
+    o = study.data["outputs"]
+    if o["sensitivities"]:
+        L += _sensitivity_lines(sens or {}, skipped or {})
     L += ["", "## Files", "",
           "- `summary.csv`: one row per strike (columns: docs/cli.md)",
           "- `trajectories/<name>.csv`: the CVODES re-simulation of each optimum (trajectory columns, "
@@ -480,14 +570,21 @@ def _strikes_report(path, study, table, search, quick, verify):
           "- `starts/`, `interaction/`, `energy/`: the starts of each search, induced accelerations, "
           "energy flow", "- `summary.json`: settings, seeds, problems, results, versions; "
           "`study.toml`: the resolved study file"]
+    if o["sensitivities"] and sens:
+        L.append("- `sensitivities/<name>.csv`: derivative and elasticity of each optimum with "
+                 "respect to every parameter")
+    if o["animation"]:
+        L.append("- `animations/<name>.gif`: an animation of each trajectory")
     path.write_text("\n".join(L) + "\n")
 
 
-def _animate(csv: Path, outdir: Path, progress: bool):
+def _animate(csv: Path, tmp: Path, out: Path, sub: str, chain, say):
+    """Animate ``csv`` into ``tmp/sub``; report the path it will have in ``out``."""
     from .animate import animate
 
-    outdir.mkdir(exist_ok=True)
-    animate(csv, out=outdir, progress=progress)
+    (tmp / sub).mkdir(exist_ok=True)
+    for p in animate(csv, out=tmp / sub, chain=chain, progress=False):
+        say(f"  animation {out / sub / Path(p).name}")
 
 
 def _result(out, table, ok):

@@ -330,7 +330,8 @@ _SEARCH = {
     "down_pass": Key(_bool, "-", "scenarios: continuation down as well as up (re-solve each problem "
                      "from the next larger one's optimum)", True),
     "workers": Key(_num(1, integer=True), "-", "processes solving the starts in parallel "
-                   "(overridden by --workers)", 1),
+                   "(overridden by --workers; default the machine's cores, at most the number of "
+                   "starts; the result is the same)"),
 }
 
 
@@ -460,6 +461,17 @@ SCHEMA: dict[str, dict[str, Key]] = {
 _SCENARIO_SEARCH_QUICK = dict(SCHEMA["scenarios.search"])
 SCHEMA["scenarios.search.quick"] = _SCENARIO_SEARCH_QUICK
 
+#: What to write in a required table that is missing (for the message).
+_MISSING_HINT = {
+    "model": 'preset = "paper" | "de_leva", or [[model.segments]] tables',
+    "actuators": 'tau_max_Nm = [shoulder, elbow] (ideal torque limits, N m) or preset = "default" '
+                 "(muscle-like actuators)",
+    "task": "horizon_s (the final time, s) and what is asked (objective, q0_deg, rom_deg, ...)",
+    "scenarios": "[[scenarios]] tables, each with a name and the task keys it changes",
+    "sweep": 'grid = {"tau_max.elbow" = [0.0, 15.0, 30.0]} or points = [{...}, ...]',
+    "simulation": "torque_Nm (constant torques, N m) and duration_s (s)",
+}
+
 #: Keys that are alternative forms of one setting (a scenario giving one replaces the others).
 _ALTERNATIVES = [("horizon_s", "horizon_ref"), ("q0_deg", "q0_rad"), ("qd0_deg_s", "qd0_rad_s"),
                  ("rom_deg", "rom_rad"), ("terminal_bounds_deg", "terminal_bounds_rad"),
@@ -558,14 +570,16 @@ def loads_study(text: str, file: str = "<string>") -> "Study":
     study = _check_table(ctx, "study", raw["study"])
     kind = study["kind"]
     allowed = TABLES_OF_KIND[kind]
+    a_kind = f"{'an' if kind[0] in 'aeiou' else 'a'} {kind!r} study"
     for t in raw:
         if t not in allowed:
-            what = "unknown table" if t not in SCHEMA else f"not used by a {kind!r} study"
-            raise StudyFileError(f"{file}: [{t}]: {what}; tables of a {kind!r} study: "
+            what = "unknown table" if t not in SCHEMA else f"not used by {a_kind}"
+            raise StudyFileError(f"{file}: [{t}]: {what}; tables of {a_kind}: "
                                  f"{', '.join(allowed)}")
     for t in ("model",) + _REQUIRED_TABLES[kind]:
         if t not in raw:
-            raise StudyFileError(f"{file}: [{t}]: missing table (required for a {kind!r} study)")
+            raise StudyFileError(f"{file}: [{t}]: missing table (required for {a_kind}); add it with "
+                                 f"{_MISSING_HINT[t]} (docs/study_files.md)")
     data = {"study": study}
     m = raw["model"]
     data["model"] = _check_table(ctx, "model", m, subtables=("segments", "point_masses"))
@@ -611,6 +625,23 @@ def _radians(table: dict, stem: str, rate: bool = False):
     if d in table:
         return _deg_to_rad(table[d])
     return table.get(r)
+
+
+def _looks_like_radians(v) -> bool:
+    """Whether an angle setting's numbers all lie within one turn in radians (and not all 0)."""
+    vals = []
+
+    def walk(x):
+        if isinstance(x, dict):
+            for y in x.values():
+                walk(y)
+        elif isinstance(x, list):
+            for y in x:
+                walk(y)
+        elif _isnum(x) and math.isfinite(x):
+            vals.append(abs(x))
+    walk(v)
+    return bool(vals) and max(vals) > 0 and max(vals) <= 2 * math.pi
 
 
 def _deg_to_rad(v):
@@ -850,6 +881,10 @@ class Study:
     # -- the task --------------------------------------------------------------------------
     def _initial(self, t: dict, label: str):
         n = self._chain.n
+        big = [v for v in t.get("q0_rad", ()) if abs(v) > 2 * math.pi]
+        if big:
+            self.fail(label, "q0_rad", f"{big[0]!r} rad is beyond one turn (2 pi rad): did you give "
+                      f"degrees? write q0_deg = {t['q0_rad']!r}, or convert them to radians")
         q0 = _radians(t, "q0")
         qd0 = _radians(t, "qd0", rate=True)
         if q0 is None:
@@ -884,6 +919,16 @@ class Study:
         else:
             h = t["horizon_ref"]
             horizon = h * ref.t_ref if _isnum(h) else (h[0] * ref.t_ref, h[1] * ref.t_ref)
+        if t["objective"] == "min_time":
+            if _isnum(horizon):
+                self.fail(label, "horizon_s" if "horizon_s" in t else "horizon_ref",
+                          "objective \"min_time\" minimises the final time: give a free final time "
+                          "[lo, hi], not a fixed one")
+            if not any(t.get(k) for k in ("final_speed_m_s", "hand_target_m", "straight",
+                                          "terminal_bounds_deg", "terminal_bounds_rad")):
+                self.fail(label, "objective", "\"min_time\" needs something to reach at the final "
+                          "time (final_speed_m_s, hand_target_m, straight or terminal_bounds_deg); "
+                          "without it the fastest strike is the lower bound of horizon")
         q0, qd0 = self._initial(t, label)
         x0 = tuple(q0) + (tuple(qd0) if qd0 is not None else (0.0,) * n)
         rom = _radians(t, "rom")
@@ -919,6 +964,13 @@ class Study:
                     "final_speed": ("final_speed_m_s",), "rate_limit": ("rate_limit_rad_s",),
                     "point": ("point",), "direction": ("direction",), "objective": ("objective",)}
             key = next((k for k in keys.get(field, ()) if k in t), None)
+            if key is not None and msg.startswith(f"{field}: "):
+                msg = msg[len(field) + 2:]  # the key names the field already
+            if key is not None and key.endswith("_deg") and _looks_like_radians(t[key]):
+                msg += (f" (every value of {key} is within 2 pi: if they are radians, write "
+                        f"{key[:-4]}_rad instead)")
+            if key is not None and key.endswith("_rad") and "give degrees" in msg:
+                msg += f"; in a study file, write {key[:-4]}_deg = ... instead"
             if field in ("tau_max", "a0", "actuators"):
                 self.fail(act_label, {"tau_max": "tau_max_Nm", "a0": "a0"}.get(field), msg)
             self.fail(label, key, msg)

@@ -6,6 +6,7 @@ Small problems only (paper arm, N = 10-12, two starts): each run takes a few sec
 """
 
 import importlib.util
+import json
 import os
 import re
 import subprocess
@@ -349,3 +350,195 @@ def test_animate_a_run(tiny_run, tmp_path, capsys):
                  "gif", "--fps", "10", "--duration", "0.5", "--quiet"]) == 0
     assert capsys.readouterr().out.strip() == str(gif)
     assert gif.read_bytes()[:6] in (b"GIF87a", b"GIF89a")
+
+
+# -- interrupts: Ctrl-C and SIGTERM inside IPOPT ------------------------------------------------
+def _long_ipopt():
+    """An IPOPT solve that runs until its iteration limit (an unattainable tolerance): a few
+    tenths of a second, nearly all of it inside CasADi."""
+    import casadi as ca
+
+    x = ca.MX.sym("x", 2000)
+    nlp = {"x": x, "f": ca.sumsqr(ca.sin(x) - 0.3) + ca.sum1(x ** 4)}
+    return ca.nlpsol("S", "ipopt", nlp, {"ipopt.print_level": 0, "print_time": 0, "ipopt.tol": 1e-30,
+                                         "ipopt.acceptable_iter": 0, "ipopt.max_iter": 10 ** 6})
+
+
+def test_ctrl_c_inside_ipopt_is_not_swallowed():
+    """CasADi catches the KeyboardInterrupt raised while IPOPT runs (the solve just ends early):
+    within the guard the next Python call raises it again. Without the guard the loop ran all
+    its solves and ``ocp run`` went on to the next start."""
+    import signal
+    import threading
+
+    from ocp.cli import _InterruptGuard
+
+    solver, statuses, before = _long_ipopt(), [], (sys.gettrace(), sys.getprofile())
+    timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
+    with pytest.raises(KeyboardInterrupt):
+        with _InterruptGuard():
+            timer.start()
+            for _ in range(20):  # ~5 s in all: the signal comes during the first or second solve
+                solver(x0=5.0)
+                statuses.append(solver.stats()["return_status"])
+    timer.join()
+    assert len(statuses) < 20  # stopped at the interrupted solve, not after the loop
+    assert (sys.gettrace(), sys.getprofile()) == before  # the guard's trace and profile are gone
+
+
+def test_interrupt_guard_raises_once():
+    """An interrupt that propagates normally is not raised a second time in the cleanup code
+    that handles it (a finally block calling Python functions)."""
+    import signal
+
+    from ocp.cli import _InterruptGuard
+
+    done = []
+
+    def cleanup():
+        done.append("cleanup")
+
+    def work():
+        return sum(range(100))
+
+    with pytest.raises(KeyboardInterrupt):
+        with _InterruptGuard():
+            try:
+                os.kill(os.getpid(), signal.SIGINT)
+                for _ in range(10 ** 7):
+                    work()
+            finally:
+                cleanup()
+                done.append("finally")
+    assert done == ["cleanup", "finally"]
+
+
+@pytest.mark.parametrize("signame, code", [("SIGINT", 130), ("SIGTERM", 143)])
+def test_signal_during_a_run_exits_at_once_and_writes_nothing(tmp_path, signame, code):
+    import signal
+    import time
+
+    # 200 starts on N = 120 solved in this process, nearly all the time inside IPOPT: minutes
+    # if the signal were swallowed
+    f = write(tmp_path, TINY.replace("n_starts = 2", "n_starts = 200").replace("N = 12", "N = 120")
+              .replace("max_N = 48", "max_N = 240"))
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "earlier.txt").write_text("earlier results")
+    err = open(tmp_path / "stderr.txt", "w")
+    p = subprocess.Popen([sys.executable, "-m", "ocp", "run", str(f), "--out", str(out), "--workers", "1"],
+                         stdout=subprocess.PIPE, stderr=err, text=True, env=ENV, cwd=tmp_path,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        for line in p.stdout:  # wait for the multi-start to begin
+            if "starts on N" in line:
+                break
+        time.sleep(1.0)  # inside IPOPT by now
+        p.send_signal(getattr(signal, signame))
+        t0 = time.perf_counter()
+        assert p.wait(timeout=30) == code
+        # a few seconds at most (the solve being interrupted stops at IPOPT's next check)
+        assert time.perf_counter() - t0 < 10
+    finally:
+        p.kill()
+        err.close()
+    last = (tmp_path / "stderr.txt").read_text().strip().splitlines()[-1]
+    assert last.startswith("ocp run: " + ("interrupted" if code == 130 else "terminated"))
+    assert (out / "earlier.txt").read_text() == "earlier results"  # left unchanged
+    assert sorted(x.name for x in tmp_path.iterdir() if x.name.startswith(".")) == []  # no .tmp-/.old-
+
+
+# -- sensitivities, workers, animations, notes in the report ---------------------------------------
+def test_sensitivities_written_and_reported(tmp_path, capsys):
+    pytest.importorskip("ocp.sensitivity")
+    f = write(tmp_path, TINY.replace("dpi = 40", "dpi = 40\nsensitivities = true\nplots = false"))
+    out = tmp_path / "o"
+    assert main(["run", str(f), "--quick", "--out", str(out), "--quiet"]) == 0
+    df = pd.read_csv(out / "sensitivities" / "tiny.csv")
+    assert {"parameter", "value", "unit", "derivative", "elasticity"} <= set(df.columns)
+    report = (out / "report.md").read_text()
+    assert "## Sensitivities" in report and "sensitivities/<name>.csv" in report
+    top = df.loc[df["elasticity"].abs().idxmax(), "parameter"]
+    assert f"| {top} |" in report  # the largest elasticity is in the report's table
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["sensitivities"]["computed"]["tiny"]["file"] == "sensitivities/tiny.csv"
+    assert summary["sensitivities"]["skipped"] == {}
+
+
+def test_failed_sensitivities_are_skipped_and_said(tmp_path, capsys, monkeypatch):
+    """ocp.sensitivity.sensitivities raises ValueError when its re-solve fails or lands on another
+    optimum: the run goes on without that strike's sensitivities and says why (it aborted the
+    whole study with a traceback)."""
+    sens = pytest.importorskip("ocp.sensitivity")
+
+    def refuse(ocp, result, names=None):
+        raise ValueError("result: the re-solve for the multipliers moved to another optimum (test)")
+
+    monkeypatch.setattr(sens, "sensitivities", refuse)
+    f = write(tmp_path, TINY.replace("dpi = 40", "dpi = 40\nsensitivities = true\nplots = false"))
+    out = tmp_path / "o"
+    assert main(["run", str(f), "--quick", "--out", str(out)]) == 0
+    assert "sensitivities of tiny skipped: result: the re-solve" in capsys.readouterr().out
+    assert not (out / "sensitivities").exists()
+    assert pd.read_csv(out / "summary.csv")["status"].iloc[0] == "verified"  # the optimum is kept
+    report = (out / "report.md").read_text()
+    assert "Skipped (no sensitivities written): `tiny`: result: the re-solve" in report
+    summary = json.loads((out / "summary.json").read_text())
+    assert "moved to another optimum" in summary["sensitivities"]["skipped"]["tiny"]
+
+
+def test_default_workers_use_the_machine_up_to_the_starts(monkeypatch):
+    from ocp.runner import default_workers
+
+    study = loads_study(TINY)  # n_starts = 2
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: set(range(8)), raising=False)
+    assert default_workers(study) == 2  # no more processes than starts
+    assert default_workers(loads_study(TINY.replace("n_starts = 2", "n_starts = 24"))) == 8
+    assert default_workers(loads_study(TINY.replace("n_starts = 2", "n_starts = 24")), quick=True) == 3
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0}, raising=False)
+    assert default_workers(loads_study(TINY.replace("n_starts = 2", "n_starts = 24"))) == 1
+    assert "workers" not in loads_study(TINY).data["search"]  # not filled in: absent means the machine's
+
+
+def test_workers_used_are_recorded(tiny_run):
+    import json
+
+    _, _, out = tiny_run
+    from ocp.runner import default_workers
+
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["workers"] == default_workers(loads_study(TINY), quick=True)
+
+
+def test_animation_in_a_run_reports_its_final_path(tmp_path, capsys):
+    pytest.importorskip("ocp.animate")
+    f = write(tmp_path, TINY.replace('kind = "optimal"', 'kind = "forward"').split("[actuators]")[0]
+              + "[simulation]\ntorque_Nm = [30.0, 0.0]\nduration_s = 0.05\nevents = []\n"
+              + "[outputs]\nplots = false\nanimation = true\n")
+    out = tmp_path / "fw"
+    assert main(["run", str(f), "--out", str(out)]) == 0
+    cap = capsys.readouterr()
+    assert f"  animation {out / 'animations' / 'trajectory.gif'}" in cap.out
+    assert ".tmp-" not in cap.out + cap.err  # the temporary directory is not shown to the user
+    assert (out / "animations" / "trajectory.gif").read_bytes()[:3] == b"GIF"
+
+
+def test_summary_json_holds_the_chain(tiny_run):
+    import json
+
+    from ocp.model import Chain
+
+    _, f, out = tiny_run
+    summary = json.loads((out / "summary.json").read_text())
+    assert Chain.from_dict(summary["chain"]) == load_study(f).chain  # ocp animate reads the arm here
+
+
+def test_free_final_time_at_its_bound_is_noted(tmp_path):
+    # the paper's arm under 30 N m speeds up all along: the free final time ends at its upper bound
+    f = write(tmp_path, TINY.replace("horizon_s = 0.3", "horizon_s = [0.1, 0.2]")
+              .replace("dpi = 40", "dpi = 40\nplots = false"))
+    out = tmp_path / "o"
+    assert main(["run", str(f), "--quick", "--out", str(out), "--quiet"]) == 0
+    row = pd.read_csv(out / "summary.csv").iloc[0]
+    assert row["horizon_s"] == pytest.approx(0.2, abs=1e-6)
+    assert "the free final time ended at its upper bound, 0.2000 s" in (out / "report.md").read_text()

@@ -55,7 +55,7 @@ def test_unknown_table_and_table_not_used_by_kind():
     msg = error(BASE + "[solver]\nN = 3\n")
     assert "[solver]: unknown table" in msg and "task" in msg
     msg = error(BASE + "[simulation]\nduration_s = 1.0\n")
-    assert "[simulation]: not used by a 'optimal' study" in msg
+    assert "[simulation]: not used by an 'optimal' study" in msg
 
 
 def test_missing_required_table_and_key():
@@ -91,7 +91,44 @@ def test_both_forms_of_one_setting_refused():
 def test_library_refusal_is_reported_at_the_key():
     # degrees given as radians: the problem's own check, reported at [task] rom_rad
     msg = error(BASE + "rom_rad = [0.0, 150.0]\n")
-    assert msg.startswith("s.toml: [task] rom_rad: rom:") and "degrees" in msg
+    assert msg.startswith("s.toml: [task] rom_rad: bounds (0.0, 150.0)") and "degrees" in msg
+    # the library's field name is not repeated after the key, and the fix is said in the file's terms
+    assert "rom_rad: rom:" not in msg and "write rom_deg = ... instead" in msg
+
+
+def test_degrees_given_as_radians_and_radians_as_degrees_are_named():
+    # q0 in degrees under q0_rad: reported at the key (it was reported at [reference] search_s,
+    # as an event that does not occur, once the arm started 45 rad away)
+    msg = error(BASE.replace("horizon_s = 0.3", "horizon_s = 0.3\nq0_rad = [45.0, 0.0]"))
+    assert msg.startswith("s.toml: [task] q0_rad: 45.0 rad is beyond one turn") and "q0_deg" in msg
+    ref = BASE + "[reference]\ntorque_Nm = [30.0, 0.0]\n"
+    msg = error(ref.replace("horizon_s = 0.3", "horizon_ref = 1.0\nq0_rad = [45.0, 0.0]"))
+    assert "[task] q0_rad: 45.0 rad is beyond one turn" in msg and "search_s" not in msg
+    # 2 pi rad itself is allowed (one turn: the bound is strict)
+    loads_study(BASE.replace("horizon_s = 0.3", f"horizon_s = 0.3\nq0_rad = [{2 * np.pi!r}, 0.0]"),
+                file="s.toml")
+    # radians under rom_deg: the library's refusal gets the hint to use rom_rad
+    msg = error(BASE + "rom_deg = [0.0, 2.6]\n")
+    assert msg.startswith("s.toml: [task] rom_deg:") and "write rom_rad instead" in msg
+    # genuine degrees that the library refuses get no such hint (150-170 deg: beyond 2 pi)
+    msg = error(BASE + "rom_deg = [150.0, 170.0]\n")
+    assert "[task] rom_deg:" in msg and "rom_rad" not in msg
+
+
+def test_min_time_needs_a_free_horizon_and_a_requirement():
+    mt = BASE.replace("horizon_s = 0.3", "objective = \"min_time\"\nfinal_speed_m_s = 5.0\nhorizon_s = 0.3")
+    msg = error(mt)
+    assert msg.startswith("s.toml: [task] horizon_s: objective \"min_time\"") and "[lo, hi]" in msg
+    msg = error(mt.replace("final_speed_m_s = 5.0\n", "").replace("horizon_s = 0.3", "horizon_s = [0.1, 1.0]"))
+    assert msg.startswith("s.toml: [task] objective: \"min_time\" needs") and "final_speed_m_s" in msg
+    p = loads_study(mt.replace("horizon_s = 0.3", "horizon_s = [0.1, 1.0]"), file="s.toml").problem()
+    assert p.objective == "min_time" and p.horizon == (0.1, 1.0) and p.final_speed == 5.0
+
+
+def test_missing_required_table_says_what_to_add():
+    msg = error(BASE.split("[actuators]")[0] + "[task]\nhorizon_s = 0.3\n")
+    assert msg.startswith("s.toml: [actuators]: missing table (required for an 'optimal' study)")
+    assert "tau_max_Nm" in msg and "preset = \"default\"" in msg
 
 
 def test_actuator_messages():
