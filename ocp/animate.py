@@ -21,8 +21,9 @@ angles, not positions; see ``docs/animation.md``):
 1. ``chain=`` when given;
 2. otherwise the metadata JSON beside the CSV: ``<stem>.json``, or the ``summary.json``
    of its directory or of up to two directories above it (the studies'
-   ``parameters``, ``scenarios/<stem>/problem/chain`` or ``arms/<arm>/chain`` for a file
-   named ``<arm>_<strategy>.csv``, or a top-level ``chain``);
+   ``parameters``, ``scenarios/<stem>/problem/chain``, ``ocp run``'s
+   ``results/<stem>/problem/chain``, or ``arms/<arm>/chain`` for a file named
+   ``<arm>_<strategy>.csv``, or a top-level ``chain``);
 3. otherwise fitted from the ``hand_speed`` column (the hand speed squared is a
    quadratic form in the lengths, :func:`fit_lengths`); point masses cannot be fitted.
 
@@ -274,11 +275,12 @@ def _chain_from_json(data, stem: str) -> Chain | None:
         return Chain.from_dict(data)
     if isinstance(data.get("chain"), dict):
         return Chain.from_dict(data["chain"])
-    scen = data.get("scenarios")
-    if isinstance(scen, dict) and isinstance(scen.get(stem), dict):
-        ch = (scen[stem].get("problem") or {}).get("chain")
-        if isinstance(ch, dict):
-            return Chain.from_dict(ch)
+    for key in ("scenarios", "results"):  # the studies' summary.json, then ocp run's
+        scen = data.get(key)
+        if isinstance(scen, dict) and isinstance(scen.get(stem), dict):
+            ch = (scen[stem].get("problem") or {}).get("chain")
+            if isinstance(ch, dict):
+                return Chain.from_dict(ch)
     arms = data.get("arms")
     if isinstance(arms, dict):
         keys = [k for k in arms if stem == k or stem.startswith(f"{k}_")]

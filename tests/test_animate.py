@@ -213,6 +213,25 @@ def test_three_segments_with_a_ball_from_study_metadata(tmp_path):
     assert np.linalg.norm(centroid(green) - (lay.to_pixels(ball_xy[-1]) - 0.5)) < 1.5
 
 
+def test_chain_from_ocp_run_summary(tmp_path):
+    """`ocp run` records each strike's problem under summary.json's "results": the arm is read
+    from there (a 3-segment arm with a ball, which a fit from hand_speed could not recover),
+    not from another strike's entry."""
+    base = de_leva_arm(segments=3)
+    ball = PointMass(segment=2, distance=0.05, mass=0.145, name="ball")
+    arm = Chain(base.segments, g=base.g, point_masses=(ball,))
+    tr = simulate(arm, np.linspace(0.0, 0.1, 21), [20.0, 5.0, 1.0], [np.pi / 2, 0.5, 0.2])
+    res = tmp_path / "run"
+    (res / "trajectories").mkdir(parents=True)
+    tr.to_dataframe().to_csv(res / "trajectories" / "throw.csv", index=False)
+    (res / "summary.json").write_text(json.dumps({"results": {
+        "other": {"problem": {"chain": paper_arm().to_dict()}},
+        "throw": {"problem": {"chain": arm.to_dict()}}}}))
+    s = load_strike(res / "trajectories" / "throw.csv")
+    assert s.n == 3 and np.array_equal(s.lengths, arm.lengths)
+    assert s.points == (("ball", 2, 0.05),)
+
+
 def test_lengths_fitted_from_hand_speed_without_metadata(tmp_path, strike):
     csv = tmp_path / "alone.csv"
     strike.to_dataframe().to_csv(csv, index=False)
