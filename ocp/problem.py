@@ -279,6 +279,15 @@ class StrikeProblem:
                 raise ValueError(f"hand_target at {math.hypot(*tgt):.3f} m from the shoulder is "
                                  f"beyond reach ({reach:.3f} m)")
             set_("hand_target", tgt)
+        if self.objective == "min_time":
+            if lo == hi:
+                raise ValueError(f"objective 'min_time' minimises the final time: give horizon as "
+                                 f"bounds (lo, hi) in s, not a fixed {lo} s")
+            if (self.final_speed is None and self.hand_target is None and not self.straight
+                    and not self.terminal_bounds):
+                raise ValueError("objective 'min_time' needs something to reach at the final time "
+                                 "(final_speed, hand_target, straight or terminal_bounds); without "
+                                 f"it the fastest strike is the horizon's lower bound {lo} s")
         reg = _real(self.regularisation, "regularisation")
         if reg < 0:
             raise ValueError(f"regularisation must be >= 0 (N m)^-2, got {reg}")

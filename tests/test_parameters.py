@@ -179,3 +179,16 @@ def test_final_speed_parameter_only_when_bounded():
     assert set_parameter(q, "final_speed_m_s", 12.0).final_speed == 12.0
     with pytest.raises(ValueError, match="no final_speed bound"):
         set_parameter(p, "final_speed_m_s", 1.0)
+
+
+def test_min_time_needs_a_free_horizon_and_something_to_reach():
+    """A minimum-time problem with a fixed final time, or with no terminal requirement, has a
+    trivial answer (the given time, or the lower bound): refused at once with the field named."""
+    arm = paper_arm()
+    with pytest.raises(ValueError, match=r"'min_time'.*horizon as bounds"):
+        StrikeProblem(arm, horizon=0.3, tau_max=(30.0, 15.0), objective="min_time", final_speed=5.0)
+    with pytest.raises(ValueError, match=r"'min_time' needs something to reach.*lower bound 0.1 s"):
+        StrikeProblem(arm, horizon=(0.1, 0.5), tau_max=(30.0, 15.0), objective="min_time")
+    for req in (dict(final_speed=5.0), dict(straight=True), dict(hand_target=(1.0, 0.5)),
+                dict(terminal_bounds={"alpha": (-np.inf, np.pi)})):
+        StrikeProblem(arm, horizon=(0.1, 0.5), tau_max=(30.0, 15.0), objective="min_time", **req)
