@@ -11,8 +11,10 @@ rockit (``rockit-meco``, the CasADi-based OCP toolkit, from the ``bench``
 extra): the same problem written with its ``DirectCollocation`` method and the
 explicit forward dynamics from the same CasADi functions.
 
-Prints build, solve and iteration counts, then a re-solve of our built NLP after
-changing the elbow limit, and the ratio of build + solve times.
+Prints build, solve and iteration counts (our build includes loading the compiled
+interval functions from the on-disk cache, or compiling them once per machine), the same
+solve repeated, then re-solves of our built NLP after changing the elbow limit, and the
+ratio of build + solve times.
 Run: ``make bench`` or ``.venv/bin/python benchmarks/ocp.py``
 """
 
@@ -44,8 +46,15 @@ ocp = StrikeOCP(N=N)
 build = time.perf_counter() - t0
 prob = StrikeProblem(chain, horizon=T, tau_max=(30, 15), rate_limit=RATE)
 r = ocp.solve(prob, verify=False)
-print(f"ours:   build {build:.3f} s, solve {r.solve_time:.3f} s, {r.iterations} iterations, "
-      f"{r.solver_status}, CM speed {r.cm_speed_final:.3f} m/s")
+nlp = ocp.nlp(N, False, prob.constraint_rows())
+st = nlp.solver.stats()
+fev = sum(v for k, v in st.items() if k.startswith("t_wall_nlp"))
+print(f"ours:   build {build:.3f} s ({'compiled' if nlp.compiled else 'interpreted'} interval "
+      f"functions), solve {r.solve_time:.3f} s, {r.iterations} iterations, {r.solver_status}, "
+      f"CM speed {r.cm_speed_final:.3f} m/s; function evaluations {fev:.3f} s of the solve")
+again = [ocp.solve(prob, verify=False).solve_time for _ in range(4)]
+print(f"ours:   the same solve again (built NLP, same guess): median {np.median(again):.3f} s "
+      f"(min {min(again):.3f} s)")
 r2 = ocp.solve(prob.replace(tau_max=(30, 10)), verify=False, guess=r.w)
 print(f"ours:   re-solve of the built NLP with tau_e_max = 10 N m (warm start from the 15 N m "
       f"optimum): {r2.solve_time:.3f} s, {r2.iterations} iterations, {r2.solver_status}")
@@ -95,4 +104,5 @@ print(f"rockit: setup {t1 - t0:.3f} s, transcription + solve {t2 - t1:.3f} s, "
       f"{st['iter_count']} iterations, {st['return_status']}, CM speed {np.sqrt(v2[-1]):.3f} m/s")
 rockit_total = t2 - t0
 print(f"build + solve: ours {ours_total:.3f} s, rockit {rockit_total:.3f} s")
-print(f"ratio ours/rockit = {ours_total / rockit_total:.3f}")
+print(f"ratio ours/rockit = {ours_total / rockit_total:.3f} (target <= 0.03; solve target <= 0.03 s, "
+      f"re-solve of a built NLP <= 0.03 s)")

@@ -63,7 +63,7 @@ for sc in canonical_scenarios(contact=False):
     mine = float(ours.loc[sc.name, "cm_speed_final"]) if ours is not None and sc.name in ours.index else np.nan
     rows[sc.name] = {"thorough": r.cm_speed_final, "passed": r.success,
                      "study": mine, "time_s": time.perf_counter() - t0}
-    print(f"{sc.name:<22} thorough {r.cm_speed_final:8.3f} m/s (verified {r.verification['passed']}, "
+    print(f"{sc.name:<22} thorough {r.cm_speed_final:8.3f} m/s (verified {r.success}, "
           f"N = {r.N})  study {mine:8.3f} m/s  shortfall {100 * (1 - mine / r.cm_speed_final):+.2f} %",
           flush=True)
 if pool is not None:

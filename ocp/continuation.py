@@ -199,16 +199,42 @@ def solve_family(ocp: StrikeOCP, problems: Mapping[str, StrikeProblem], order: S
         say(f"  {name:<22} {r.speed_final:7.3f} m/s  {r.status}  N = {r.N}  "
             f"({r.search.starts_converged}/{r.search.n_starts} starts converged, "
             f"{r.search.rejected} rejected by verification)")
+    down = _down_chains(order, down_from or {})
+    # independent chains run in the pool's workers at once (the same steps as serially)
+    done = pool.improve_chains(down, best, verify) if pool is not None and len(down) > 1 else None
     for name in reversed(list(order)):
         higher = (down_from or {}).get(name)
         if higher is None:
             continue
         prev = best[name]
-        if not best[higher].success:
-            continue
-        new = improve_from(ocp, prev, best[higher], f"down-from-{higher}", verify)
+        if done is not None:
+            if name not in done:
+                continue
+            new = done[name]
+        else:
+            if not best[higher].success:
+                continue
+            new = improve_from(ocp, prev, best[higher], f"down-from-{higher}", verify)
         if new.search.chosen_start != prev.search.chosen_start:
             say(f"  down pass: {name} {prev.speed_final:.3f} -> {new.speed_final:.3f} m/s "
                 f"(warm start from {higher})")
         best[name] = new
     return best
+
+
+def _down_chains(order, down_from) -> list[list[tuple[str, str]]]:
+    """The down pass's ``(name, higher)`` steps in visiting order (reverse ``order``), split
+    into chains: a step joins the chain of its ``higher`` problem when that one is re-solved
+    in the pass too (it uses its new result), else it starts a chain."""
+    chains, where = [], {}
+    for name in reversed(list(order)):
+        higher = down_from.get(name)
+        if higher is None:
+            continue
+        if higher in where:
+            where[name] = where[higher]
+            chains[where[name]].append((name, higher))
+        else:
+            where[name] = len(chains)
+            chains.append([(name, higher)])
+    return chains

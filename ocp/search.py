@@ -79,6 +79,30 @@ def _solve_start(args):
         return None, str(exc)
 
 
+def _screen_chunk(args):
+    problem, profiles = args
+    return screen(problem, profiles)
+
+
+def _refine_one(args):
+    result, options = args
+    return _WORKER_OCP.refine(result, options)
+
+
+def _improve_chain(args):
+    """The down-pass steps of one chain of nested problems (see ocp.continuation)."""
+    from .continuation import improve_from
+
+    steps, best, verify = args
+    out = {}
+    for name, higher in steps:
+        src = out.get(higher, best[higher])
+        if src.success:
+            out[name] = improve_from(_WORKER_OCP, out.get(name, best[name]), src,
+                                     f"down-from-{higher}", verify)
+    return out
+
+
 class WorkerPool:
     """Processes that each build the strike NLP once and solve starts in parallel.
 
@@ -107,6 +131,32 @@ class WorkerPool:
     def map(self, problem: StrikeProblem, guesses):
         """Solve every guess (unverified); yields (result or None, error or None) in order."""
         return self.executor.map(_solve_start, [(problem, g) for g in guesses])
+
+    def screen(self, problem: StrikeProblem, profiles) -> np.ndarray:
+        """:func:`screen` of ``profiles`` split over the workers (the same scores)."""
+        profiles = list(profiles)
+        if not profiles:
+            return np.zeros(0)
+        chunks = np.array_split(np.arange(len(profiles)), min(len(profiles), 4 * self.workers))
+        parts = self.executor.map(_screen_chunk, [(problem, [profiles[i] for i in c]) for c in chunks])
+        return np.concatenate(list(parts))
+
+    def refine(self, results, options: VerifyOptions | None = None):
+        """:meth:`StrikeOCP.refine` of each result in the workers; returns the verified
+        results in order (the same as the serial refinements)."""
+        return list(self.executor.map(_refine_one, [(r, options) for r in results]))
+
+    def improve_chains(self, chains, best: dict, verify: VerifyOptions | None = None) -> dict:
+        """The down pass of :func:`ocp.continuation.solve_family`, one chain per task.
+
+        ``chains``: lists of ``(name, higher)`` steps, each chain independent of the others
+        and its steps in order; ``best``: the results by name. Returns the new results by
+        name (the same as the serial steps: :func:`ocp.continuation.improve_from`)."""
+        out: dict = {}
+        for part in self.executor.map(_improve_chain, [
+                (steps, {k: best[k] for st in steps for k in st}, verify) for steps in chains]):
+            out.update(part)
+        return out
 
     def close(self):
         """Finish the running tasks and stop the workers."""
@@ -283,18 +333,20 @@ def distinct_optima(values, rel_tol: float = 1e-3) -> list[float]:
     return out
 
 
-def _guesses(ocp: StrikeOCP, problem: StrikeProblem, n_starts, n_screen, ss, shape):
-    """The seeded starts: (kind, torque profile) pairs; screening adds the best-scored."""
+def _guesses(ocp: StrikeOCP, problem: StrikeProblem, n_starts, n_screen, ss, shape, pool=None):
+    """The seeded starts: (kind, torque profile) pairs; screening adds the best-scored
+    (screened in the ``pool``'s workers when given: the same scores)."""
     bounds = problem.control_bounds()
     nU = ocp.n_controls(ocp.N)
     guesses = torque_profiles(n_starts, ocp.N, None, seed_sequence(ss, 0), nU, bounds=bounds, **shape)
     if n_screen > 0 and ocp.control == "constant" and n_starts > 1:
-        pool = torque_profiles(n_screen + 1, ocp.N, None, seed_sequence(ss, 1), nU, bounds=bounds,
+        bank = torque_profiles(n_screen + 1, ocp.N, None, seed_sequence(ss, 1), nU, bounds=bounds,
                                **shape)[1:]
-        sc = screen(problem, [U for _, U in pool])
+        profiles = [U for _, U in bank]
+        sc = screen(problem, profiles) if pool is None else pool.screen(problem, profiles)
         n_keep = (2 * (n_starts - 1)) // 3
         best_idx = np.argsort(-sc, kind="stable")[:n_keep]
-        screened = [(f"screened-{pool[i][0]}", pool[i][1]) for i in best_idx]
+        screened = [(f"screened-{bank[i][0]}", bank[i][1]) for i in best_idx]
         guesses = guesses[:1] + screened + guesses[1:n_starts - n_keep]
     return guesses
 
@@ -370,7 +422,7 @@ def multistart(ocp: StrikeOCP, problem: StrikeProblem, *, n_starts: int = 24, se
     opts = verify or VerifyOptions()
     ss = seed_sequence(seed)
     shape = dict(max_switches=max_switches, max_levels=max_levels)
-    guesses = _guesses(ocp, problem, n_starts, n_screen, ss, shape)
+    guesses = _guesses(ocp, problem, n_starts, n_screen, ss, shape, pool)
     guesses += [("warm", w) for w in warm]
     bar = Progress(len(guesses), label or "multistart", progress)
     if pool is not None:
@@ -410,6 +462,20 @@ def multistart(ocp: StrikeOCP, problem: StrikeProblem, *, n_starts: int = 24, se
     chosen: StrikeResult | None = None
     chosen_i, tried, rejected, seen, cands = -1, 0, 0, [], []
     last_failed: StrikeResult | None = None
+    # the candidates verified whatever happens: the first n_verify + warm distinct ones (up
+    # to the cap); with a pool they are refined in parallel, then taken in the same order
+    first, costs = [], []
+    for i in order:
+        c = results[i].cost
+        if any(abs(c - s) <= 1e-6 * max(abs(s), 1e-9) for s in costs):
+            continue
+        if len(first) >= min(cap, n_verify + len(warm_conv)):
+            break
+        costs.append(c)
+        first.append(i)
+    refined = {}
+    if pool is not None and len(first) > 1:
+        refined = dict(zip(first, pool.refine([results[i] for i in first], opts)))
     for i in order:
         r = results[i]
         if any(abs(r.cost - c) <= 1e-6 * max(abs(c), 1e-9) for c in seen):
@@ -418,7 +484,7 @@ def multistart(ocp: StrikeOCP, problem: StrikeProblem, *, n_starts: int = 24, se
             break
         seen.append(r.cost)
         tried += 1
-        v = ocp.refine(r, opts)
+        v = refined[i] if i in refined else ocp.refine(r, opts)
         table.loc[i, "verified"] = v.success
         cands.append(dict(start=i, kind=guesses[i][0], speed_unverified=r.speed_final,
                           status=v.status, speed=v.speed_final,

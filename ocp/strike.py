@@ -36,10 +36,14 @@ from .simulate import simulate
 from .trajectory import Trajectory
 from .transcription import DirectCollocation, OCPFunctions, SolverSettings
 
-__all__ = ["StrikeOCP", "VerifyOptions", "OBJECTIVES", "strike_functions", "VERIFY_TOL"]
+__all__ = ["StrikeOCP", "VerifyOptions", "OBJECTIVES", "strike_functions", "VERIFY_TOL",
+           "FULL_REACH_RTOL"]
 
 VERIFY_TOL = 0.01  # relative: objective error and state deviation that trigger refinement
 _MAX_NLPS = 8  # built NLPs kept per StrikeOCP (least recently used dropped)
+#: A hand target counts as at full reach when its distance from the shoulder is within this
+#: fraction of the chain's length (see :meth:`StrikeOCP.formulation`).
+FULL_REACH_RTOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -79,7 +83,7 @@ def _check_N(N, name="N"):
 
 
 @lru_cache(maxsize=8)
-def strike_functions(n: int, actuators=None) -> OCPFunctions:
+def strike_functions(n: int, actuators=None, full_reach: bool = False) -> OCPFunctions:
     """The strike OCP's CasADi functions for an ``n``-segment chain.
 
     * ``residual(x, x', u, p)``: Lagrange's equation from :mod:`ocp.dynamics`, with
@@ -92,7 +96,10 @@ def strike_functions(n: int, actuators=None) -> OCPFunctions:
       velocity component along the direction;
     * ``path(x, p)``: the joint angles ``(q_1, q_1 - q_2, ..., q_{n-1} - q_n)``;
     * ``terminal(x, p, target)``: joint angles (n), segment angles (n), hand minus target
-      (2), squared speed of the objective point and its directional component;
+      (2), squared speed of the objective point and its directional component; with
+      ``full_reach`` also, per segment, the cross and dot products of its direction
+      ``(-cos q_i, sin q_i)`` with the hand target's direction (n + n rows: 0 and 1 when
+      the segment points at the target);
     * ``point(x, p, target)``: position and velocity of the objective point;
     * ``joint_torque(x, u, p)``: the joint torques (N m).
 
@@ -126,12 +133,16 @@ def strike_functions(n: int, actuators=None) -> OCPFunctions:
     vel = ca.jtimes(pos, q, qd)
     jang = ca.vertcat(q[0], q[:-1] - q[1:])
     speed = ca.vertcat(ca.dot(vel, vel), ca.dot(vel, direction))
+    term = [jang, q, hand - target[:2], speed]
+    if full_reach:
+        tx, ty = target[0], target[1]
+        rt = ca.sqrt(tx ** 2 + ty ** 2)
+        term += [(ty * ca.cos(q) + tx * ca.sin(q)) / rt, (ty * ca.sin(q) - tx * ca.cos(q)) / rt]
     return OCPFunctions(
         residual=ca.Function("residual", [x, xd, u, p], [r]),
         terminal_cost=ca.Function("terminal_cost", [x, p, target], [speed]),
         path=ca.Function("path", [x, p], [jang]),
-        terminal=ca.Function("terminal", [x, p, target],
-                             [ca.vertcat(jang, q, hand - target[:2], speed)]),
+        terminal=ca.Function("terminal", [x, p, target], [ca.vertcat(*term)]),
         n_target=n + 5,
         point=ca.Function("point", [x, p, target], [pos, vel], ["x", "p", "target"],
                           ["position", "velocity"]),
@@ -163,11 +174,15 @@ class StrikeOCP:
         is built for; problems solved with it must have actuators of the same structure
         (their parameter values are NLP parameters, changed without rebuilding). None
         (default): ideal joint torques, the problems give ``tau_max``.
+    compiled : bool, optional
+        Evaluate the NLP's per-interval functions as compiled C code (see
+        :class:`~ocp.transcription.DirectCollocation`); None (default) when a C compiler is
+        available, False never.
     """
 
     def __init__(self, n_segments: int = 2, N: int = 50, roots: str = "radau", degree: int = 3,
                  control: str = "constant", solver_options: dict | None = None,
-                 derivatives: str = "assembled", actuators=None):
+                 derivatives: str = "assembled", actuators=None, compiled: bool | None = None):
         if isinstance(n_segments, bool) or not isinstance(n_segments, (int, np.integer)) \
                 or n_segments < 2:
             raise ValueError(f"n_segments must be an integer >= 2, got {n_segments!r}")
@@ -184,44 +199,95 @@ class StrikeOCP:
             if actuators.n != self.n:
                 raise ValueError(f"actuators: {actuators.n} joints for {self.n} segments")
         self.actuators = actuators
+        if compiled not in (None, True, False):
+            raise ValueError(f"compiled must be None, True or False, got {compiled!r}")
+        self.compiled = compiled
         self.funcs = strike_functions(self.n, actuators)
-        self._nlps: OrderedDict[tuple[int, bool], DirectCollocation] = OrderedDict()
+        self._nlps: OrderedDict[tuple, DirectCollocation] = OrderedDict()
         self.nlp(self.N)  # build (and validate the settings) at once
 
     def config(self) -> dict:
         """Constructor arguments that rebuild an equal builder (for worker processes)."""
         return dict(n_segments=self.n, N=self.N, roots=self.roots, degree=self.degree,
                     control=self.control, solver_options=self.solver_settings.to_dict(),
-                    derivatives=self.derivatives, actuators=self.actuators)
+                    derivatives=self.derivatives, actuators=self.actuators, compiled=self.compiled)
 
     def __repr__(self) -> str:
         act = "" if self.actuators is None else f", actuators={self.actuators!r}"
         return (f"StrikeOCP(n_segments={self.n}, N={self.N}, roots={self.roots!r}, "
                 f"degree={self.degree}, control={self.control!r}{act})")
 
-    def nlp(self, N: int, free_time: bool = False, rows=None) -> DirectCollocation:
+    def nlp(self, N: int, free_time: bool = False, rows=None,
+            full_reach: bool = False) -> DirectCollocation:
         """The (cached) NLP on ``N`` intervals, with fixed or free final time, and the
         path and terminal constraint ``rows`` a problem bounds
-        (:meth:`~ocp.problem.StrikeProblem.constraint_rows`; default all).
+        (:meth:`~ocp.problem.StrikeProblem.constraint_rows`; default all); with
+        ``full_reach``, on the terminal function with the segment-direction rows (see
+        :meth:`formulation`).
 
         At most 8 NLPs are kept; the least recently used is dropped.
         """
-        key = (_check_N(N), bool(free_time), None if rows is None else tuple(map(tuple, rows)))
+        key = self._key(N, free_time, rows, full_reach)
         if key in self._nlps:
             self._nlps.move_to_end(key)
         else:
             path_rows, terminal_rows = (None, None) if rows is None else rows
-            self._nlps[key] = DirectCollocation(self.funcs, N, self.roots, self.degree,
+            funcs = strike_functions(self.n, self.actuators, True) if full_reach else self.funcs
+            self._nlps[key] = DirectCollocation(funcs, N, self.roots, self.degree,
                                                 self.control, self.solver_settings, free_time,
-                                                self.derivatives, path_rows, terminal_rows)
+                                                self.derivatives, path_rows, terminal_rows,
+                                                compiled=self.compiled)
             while len(self._nlps) > _MAX_NLPS:
                 self._nlps.popitem(last=False)
         return self._nlps[key]
 
-    def is_built(self, N: int, free_time: bool = False, rows=None) -> bool:
+    @staticmethod
+    def _key(N, free_time, rows, full_reach):
+        return (_check_N(N), bool(free_time), None if rows is None else tuple(map(tuple, rows)),
+                bool(full_reach))
+
+    def is_built(self, N: int, free_time: bool = False, rows=None, full_reach: bool = False) -> bool:
         """Whether that NLP is built already."""
-        key = (int(N), bool(free_time), None if rows is None else tuple(map(tuple, rows)))
-        return key in self._nlps
+        return self._key(N, free_time, rows, full_reach) in self._nlps
+
+    def formulation(self, problem: StrikeProblem):
+        """How ``problem`` enters the NLP: ``(full_reach, rows, inputs)``, the arguments of
+        :meth:`nlp` and of :meth:`~ocp.transcription.DirectCollocation.solve`.
+
+        Usually ``problem.constraint_rows()`` and ``problem.nlp_inputs()``. A hand target at
+        the chain's full reach (its distance from the shoulder within ``FULL_REACH_RTOL`` of
+        the chain's length) can only be reached with every segment pointing at it, every
+        joint straight; its two hand rows (and a straight-joint row) are then degenerate
+        constraints (their Jacobian loses rank exactly there), which slows IPOPT to a crawl
+        and makes its linear solver struggle. They are replaced by the equivalent regular
+        conditions: each segment's direction has zero cross product and positive dot product
+        with the target's direction (``full_reach = True``). The feasible strikes are the
+        same; the hand ends within ``FULL_REACH_RTOL`` times the reach of the target.
+        """
+        inputs, rows = problem.nlp_inputs(), problem.constraint_rows()
+        if problem.hand_target is None:
+            return False, rows, inputs
+        reach = float(np.sum(problem.chain.lengths))
+        if float(np.hypot(*problem.hand_target)) < reach * (1.0 - FULL_REACH_RTOL):
+            return False, rows, inputs
+        n = self.n
+        lo, hi = np.array(inputs["terminal_lb"], float), np.array(inputs["terminal_ub"], float)
+        lo[2 * n:2 * n + 2], hi[2 * n:2 * n + 2] = -np.inf, np.inf  # hand rows: replaced
+        straight = (lo[:n] == 0.0) & (hi[:n] == 0.0)                 # implied at full reach
+        lo[:n][straight], hi[:n][straight] = -np.inf, np.inf
+        lo = np.r_[lo, np.zeros(n), np.zeros(n)]
+        hi = np.r_[hi, np.zeros(n), np.full(n, np.inf)]
+        inputs = dict(inputs, terminal_lb=lo, terminal_ub=hi)
+        term_rows = tuple(int(i) for i in np.flatnonzero(np.isfinite(lo) | np.isfinite(hi)))
+        return True, (rows[0], term_rows), inputs
+
+    def _problem_nlp(self, problem: StrikeProblem, N: int):
+        """The NLP of ``problem`` on ``N`` intervals, its solve inputs, and whether it was
+        built by this call."""
+        reach, rows, inputs = self.formulation(problem)
+        free = problem.free_time
+        fresh = not self.is_built(N, free, rows, reach)
+        return self.nlp(N, free, rows, reach), inputs, fresh
 
     # -- guesses ------------------------------------------------------------
     def node_times(self, T: float, N: int) -> np.ndarray:
@@ -255,7 +321,7 @@ class StrikeOCP:
             Joint torques (N m), or the actuators' controls.
         """
         N = self.N if N is None else _check_N(N)
-        nlp = self.nlp(N, free_time, problem.constraint_rows())
+        nlp = self._problem_nlp(problem, N)[0]
         sim = self.simulate_controls(problem, T, U, N)
         tn = nlp.node_times(T)
         act = [] if problem.actuators is None else [sim.extra[nm][:, None]
@@ -307,12 +373,9 @@ class StrikeOCP:
                              "torques to a StrikeOCP built without actuators)")
         N = self.N if N is None else _check_N(N)
         opts = _verify_options(verify)
-        free = problem.free_time
         w0 = self._initial_guess(problem, guess, N)
-        rows = problem.constraint_rows()
-        fresh = not self.is_built(N, free, rows)
-        nlp = self.nlp(N, free, rows)
-        raw = nlp.solve(w0=w0, **problem.nlp_inputs())
+        nlp, inputs, fresh = self._problem_nlp(problem, N)
+        raw = nlp.solve(w0=w0, **inputs)
         res = self._result(problem, nlp, raw, build_time=nlp.build_time if fresh else 0.0)
         if opts is not None and res.converged:
             res = self.refine(res, opts)
@@ -342,11 +405,9 @@ class StrikeOCP:
                 break
             N = 2 * res.N
             U = self._resample(res.torques.T, self.n_controls(N))
-            rows = problem.constraint_rows()
-            fresh = not self.is_built(N, free, rows)
-            nlp = self.nlp(N, free, rows)
+            nlp, inputs, fresh = self._problem_nlp(problem, N)
             w0 = self.guess_from_controls(problem, res.horizon, U, N, free)
-            raw = nlp.solve(w0=w0, **problem.nlp_inputs())
+            raw = nlp.solve(w0=w0, **inputs)
             build_time += nlp.build_time if fresh else 0.0
             solve_time += raw.solve_time
             iters += raw.iterations
@@ -443,7 +504,7 @@ class StrikeOCP:
                 raise ValueError(f"guess: control array must have shape ({nu}, {nU}) "
                                  f"(controls, mesh columns), got {guess.shape}")
             return self.guess_from_controls(problem, T, np.clip(guess, lb, ub), N, free)
-        size = self.nlp(N, free, problem.constraint_rows()).layout.size
+        size = self._problem_nlp(problem, N)[0].layout.size
         if guess.shape != (size,):
             raise ValueError(f"guess: expected a decision vector of {size} values, "
                              f"a control array ({nu}, {nU}) or a StrikeResult")
@@ -501,6 +562,7 @@ class StrikeOCP:
             control=self.control, w=raw.w,
             settings={"N": nlp.N, "roots": sc.roots, "degree": sc.degree, "control": self.control,
                       "derivatives": self.derivatives, "torque_convention": "joint",
+                      "full_reach_target": nlp.funcs is not self.funcs,
                       "ipopt": self.solver_settings.to_dict(), "rate_limit_active": rate_active,
                       "horizon_at_bound": bool(at_bound)})
         return dataclasses.replace(res, message=_status_message(status, res, None, None))

@@ -29,6 +29,9 @@ from .collocation import scheme
 
 __all__ = ["OCPFunctions", "Layout", "DirectCollocation", "SolverSettings", "NLPSolution"]
 
+#: per-interval functions by problem structure (see DirectCollocation._interval_functions)
+_INTERVAL_CACHE: dict = {}
+
 
 @dataclass(frozen=True)
 class OCPFunctions:
@@ -113,8 +116,14 @@ class SolverSettings:
         return cls(**options)
 
     def to_casadi(self) -> dict:
+        """CasADi ``nlpsol`` options. CasADi's own post-solve evaluation of the Lagrangian
+        gradient (``nlp_grad``, for ``lam_p``) is off: it needs derivatives of the problem
+        functions, which compiled functions do not have; :class:`DirectCollocation` computes
+        ``lam_p`` itself (:attr:`NLPSolution.lam_p`). ``lam_x`` is IPOPT's own."""
         return {
             "print_time": False,
+            "no_nlp_grad": True, "calc_lam_p": False, "calc_lam_x": False, "calc_f": False,
+            "calc_g": False,
             "ipopt.print_level": self.print_level,
             "ipopt.sb": "yes",
             "ipopt.max_iter": self.max_iter,
@@ -207,6 +216,16 @@ class DirectCollocation:
         equations; the mesh-wide derivatives are that function mapped over the
         intervals and scattered into the global sparsity (an order of magnitude
         faster to build, the same numbers; tested against ``"symbolic"``).
+    path_rows, terminal_rows : sequence of int, optional
+        The rows of the path and terminal functions the NLP is built with (default all).
+    compiled : bool, optional
+        With ``"assembled"`` derivatives, evaluate the per-interval functions (collocation
+        residuals, their Jacobian, the Lagrangian Hessian, the effort gradient) as C code
+        compiled once per problem structure and cached on disk (:mod:`ocp.codegen`): the
+        same numbers, several times faster. None (default): compiled when a C compiler is
+        available and ``OCP_COMPILE`` is not 0; False: interpreted by CasADi; True: as None
+        (falls back to interpreted when compilation is unavailable). :attr:`compiled` says
+        which is used.
 
     Notes
     -----
@@ -218,14 +237,18 @@ class DirectCollocation:
     def __init__(self, funcs: OCPFunctions, N: int = 50, roots: str = "radau", degree: int = 3,
                  control: str = "constant", solver: SolverSettings | None = None,
                  free_time: bool = False, derivatives: str = "assembled",
-                 path_rows=None, terminal_rows=None):
+                 path_rows=None, terminal_rows=None, compiled: bool | None = None):
         if not (isinstance(N, (int, np.integer)) and N >= 1):
             raise ValueError(f"N must be a positive integer number of intervals, got {N!r}")
         if control not in ("constant", "linear"):
             raise ValueError(f"control must be 'constant' or 'linear', got {control!r}")
         if derivatives not in ("assembled", "symbolic"):
             raise ValueError(f"derivatives must be 'assembled' or 'symbolic', got {derivatives!r}")
+        if compiled not in (None, True, False):
+            raise ValueError(f"compiled must be None, True or False, got {compiled!r}")
         self.derivatives = derivatives
+        self.compiled = False  # set by the build: whether compiled functions are in use
+        self._want_compiled = compiled is not False and derivatives == "assembled"
         # the rows of the path and terminal functions that enter the NLP (rows a problem
         # leaves unbounded are left out: free rows change IPOPT's path for nothing)
         n_p = funcs.path.size1_out(0) if funcs.path is not None else 0
@@ -276,11 +299,13 @@ class DirectCollocation:
         return f_small, head, tail
 
     def _mesh_inputs(self, w, P):
-        """Per-interval variables Z (nz, N) and the parameters pT of the interval function."""
+        """Per-interval variables Z (nz, N) and the parameters pT of the interval function:
+        the model parameters, ``T`` for a fixed final time, and the number of intervals."""
         IDX = self._interval_indices()
         Z = ca.reshape(w[IDX.ravel(order="F").tolist()], IDX.shape[0], self.N)
         p = self.plan.unpack(P, "p")
-        return Z, (p if self.free_time else ca.vertcat(p, self.plan.unpack(P, "T")))
+        return Z, ca.vertcat(p, *([] if self.free_time else [self.plan.unpack(P, "T")]),
+                             float(self.N))
 
     def _build(self):
         """Whole-NLP SX graph; CasADi derives IPOPT's derivatives from it."""
@@ -298,6 +323,9 @@ class DirectCollocation:
         self.solver = ca.nlpsol("strike", "ipopt", {"x": ws, "p": Ps, "f": J, "g": g},
                                 self.solver_settings.to_casadi())
         self._eval_g = ca.Function("g", [ws, Ps], [g])
+        lf, lg = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", g.shape[0])
+        self._grad_p = ca.Function("nlp_grad_p", [ws, Ps, lf, lg],
+                                   [ca.gradient(lf * J + ca.dot(lg, g), Ps)])
 
     # -- assembled derivatives -------------------------------------------------
     def _interval_indices(self) -> np.ndarray:
@@ -323,19 +351,21 @@ class DirectCollocation:
 
     def _local_function(self):
         """One interval's equations ``(z, pT) -> (r, effort)``; r = collocation residuals
-        and, without a shared end, the continuity defect."""
+        and, without a shared end, the continuity defect. ``pT`` = (model parameters,
+        ``T`` for a fixed final time, number of intervals ``N``): the function does not
+        depend on the mesh, so one (compiled) function serves every ``N``."""
         f, sc = self.funcs, self.scheme
         nx, nu, d, m = f.nx, f.nu, sc.degree, self.n_inner
         nu_k = nu if self.control == "constant" else 2 * nu
         nz = nx * (m + 2) + nu_k + (1 if self.free_time else 0)
         z = ca.SX.sym("z", nz)
-        pT = ca.SX.sym("pT", f.np + (0 if self.free_time else 1))
+        pT = ca.SX.sym("pT", f.np + (1 if self.free_time else 2))
         p = pT[:f.np]
-        T = z[-1] if self.free_time else pT[-1]
+        T = z[-1] if self.free_time else pT[f.np]
         xk = [z[r * nx:(r + 1) * nx] for r in range(m + 2)]  # x_k, inner..., x_{k+1}
         uk = z[nx * (m + 2):nx * (m + 2) + nu_k]
         nodes = xk if self.shared_end else xk[:-1]
-        h = T / self.N
+        h = T / pT[-1]
         res, effort = [], 0
         for j in range(d):
             xd = sum(sc.C[r, j] * nodes[r] for r in range(d + 1)) / h
@@ -347,10 +377,15 @@ class DirectCollocation:
             res.append(xk[-1] - sum(sc.D[r] * nodes[r] for r in range(d + 1)))
         return z, pT, ca.vertcat(*res), effort
 
-    def _build_assembled(self):
-        f, L = self.funcs, self.layout
-        N, nw = self.N, L.size
-        IDX = self._interval_indices()
+    def _interval_functions(self) -> dict:
+        """The per-interval functions and their derivatives' sparsity, built once per
+        problem structure (functions, scheme, controls, free or fixed time) and shared by
+        every mesh; compiled when wanted and possible."""
+        key = (id(self.funcs), self.scheme.roots, self.scheme.degree, self.control,
+               self.free_time, self._want_compiled)
+        hit = _INTERVAL_CACHE.get(key)
+        if hit is not None and hit["funcs"] is self.funcs:
+            return hit
         z, pT, r, effort = self._local_function()
         nr, nz = r.shape[0], z.shape[0]
         lam_r, lam_e = ca.SX.sym("lam_r", nr), ca.SX.sym("lam_e")
@@ -358,13 +393,41 @@ class DirectCollocation:
         Hl = ca.hessian(ca.dot(lam_r, r) + lam_e * effort, z)[0]
         jr, jc = Jl.sparsity().get_triplet()
         hr, hc = Hl.sparsity().get_triplet()
-        keep = [e for e in range(len(hr)) if IDX[hr[e], 0] <= IDX[hc[e], 0]]  # upper triangle
+        # upper triangle in the global order; the order of an interval's variables in w is
+        # the same for every interval and mesh (X block, then XC, then U, then T)
+        IDX0 = self._interval_indices()[:, 0]
+        keep = [e for e in range(len(hr)) if IDX0[hr[e]] <= IDX0[hc[e]]]
         G = ca.Function("interval", [z, pT], [r, effort])
         # residuals and their Jacobian's nonzeros in one function: one map call gives both
         Jf = ca.Function("interval_jac", [z, pT], [r, ca.cse(ca.vertcat(*Jl.nonzeros()))])
         Hnz = Hl.nonzeros()
         Hf = ca.Function("interval_hess", [z, pT, lam_r, lam_e],
                          [ca.cse(ca.vertcat(*[Hnz[e] for e in keep]))])
+        Eg = ca.Function("effort_grad", [z, pT], [ca.gradient(effort, z)])
+        # the parameters' multipliers need the derivatives with respect to pT: from the
+        # interpreted (differentiable) functions, evaluated once per solve
+        Gp = ca.Function("interval_grad_p", [z, pT, lam_r, lam_e],
+                         [ca.gradient(ca.dot(lam_r, r) + lam_e * effort, pT)])
+        out = dict(funcs=self.funcs, G_ad=G, G=G, Jf=Jf, Hf=Hf, Eg=Eg, Gp=Gp, nr=nr, nz=nz,
+                   jr=jr, jc=jc, hr=np.asarray(hr), hc=np.asarray(hc), keep=keep,
+                   compiled=False)
+        if self._want_compiled:
+            from .codegen import compile_functions
+
+            ext = compile_functions([G, Jf, Hf, Eg], "ocp_interval")
+            if ext is not None:
+                out.update(zip(("G", "Jf", "Hf", "Eg"), ext), compiled=True)
+        _INTERVAL_CACHE[key] = out
+        return out
+
+    def _build_assembled(self):
+        f, L = self.funcs, self.layout
+        N, nw = self.N, L.size
+        IDX = self._interval_indices()
+        fn = self._interval_functions()
+        self.compiled = fn["compiled"]
+        G, Jf, Hf, Eg, Gp, G_ad = (fn[k] for k in ("G", "Jf", "Hf", "Eg", "Gp", "G_ad"))
+        nr, nz, jr, jc, keep = fn["nr"], fn["nz"], fn["jr"], fn["jc"], fn["keep"]
 
         def scatter(nrow, rows, cols):
             """Global sparsity of triplets and the 0/1 matrix summing them into its nonzeros."""
@@ -376,7 +439,7 @@ class DirectCollocation:
 
         k = np.repeat(np.arange(N), len(jr))
         Jsp, SJ = scatter(nr * N, k * nr + np.tile(jr, N), IDX[np.tile(jc, N), k])
-        hk, hrr, hcc = np.repeat(np.arange(N), len(keep)), np.array(hr)[keep], np.array(hc)[keep]
+        hk, hrr, hcc = np.repeat(np.arange(N), len(keep)), fn["hr"][keep], fn["hc"][keep]
         gr, gc = IDX[np.tile(hrr, N), hk], IDX[np.tile(hcc, N), hk]
         Hsp, SH = scatter(nw, np.minimum(gr, gc), np.maximum(gr, gc))
 
@@ -390,9 +453,11 @@ class DirectCollocation:
         small = ca.Function("small", [ws, Ps],
                             [f_small, g_head, g_tail, ca.gradient(f_small, ws),
                              ca.jacobian(g_head, ws), ca.jacobian(g_tail, ws)])
+        lag_small = lf_s * f_small + ca.dot(lh_s, g_head) + ca.dot(lt_s, g_tail)
         small_h = ca.Function("small_hess", [ws, Ps, lf_s, lh_s, lt_s],
-                              [ca.triu(ca.hessian(lf_s * f_small + ca.dot(lh_s, g_head)
-                                                  + ca.dot(lt_s, g_tail), ws)[0])])
+                              [ca.triu(ca.hessian(lag_small, ws)[0])])
+        small_p = ca.Function("small_grad_p", [ws, Ps, lf_s, lh_s, lt_s],
+                              [ca.gradient(lag_small, Ps)])
         self.g_layout = Layout([(name, (b.shape[0],)) for name, b in head]
                                + [("collocation", (nr * N,))]
                                + [(name, (b.shape[0],)) for name, b in tail])
@@ -410,7 +475,7 @@ class DirectCollocation:
         J = fs + w_eff * ca.sum2(E)
         g = ca.vertcat(gh, ca.vec(R), gt)
         # gradient of the effort term: scattered like a one-row Jacobian
-        e_grad = ca.Function("effort_grad", [z, pT], [ca.gradient(effort, z)]).map(N)(Z, pT_mx)
+        e_grad = Eg.map(N)(Z, pT_mx)
         Sg = ca.DM(ca.Sparsity.triplet(nw, nz * N, IDX.ravel(order="F").tolist(),
                                        list(range(nz * N))), 1.0)
         grad = gfs + w_eff * ca.mtimes(Sg, ca.vec(e_grad))
@@ -427,6 +492,21 @@ class DirectCollocation:
                                        ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
         self.solver = ca.nlpsol("strike", "ipopt", {"x": w, "p": P, "f": J, "g": g}, opts)
         self._eval_g = ca.Function("g", [w, P], [g])
+        # gradient of the Lagrangian with respect to the parameters P (for lam_p): the small
+        # part's, plus each interval's with respect to its pT scattered into P's p (and T)
+        # slots, plus the effort sum for the effort weight
+        pl = self.plan
+        idx_pT = list(range(pl.slices["p"].start, pl.slices["p"].stop)) + (
+            [] if self.free_time else [pl.slices["T"].start])
+        S_pT = ca.DM(ca.Sparsity.triplet(pl.size, len(idx_pT) + 1, idx_pT, list(range(len(idx_pT)))),
+                     1.0)  # the last entry of pT, N, is no parameter of the NLP
+        _, E_ad = G_ad.map(N)(Z, pT_mx)
+        gp = (small_p(w, P, lam_f, lam_h, lam_t)
+              + ca.mtimes(S_pT, ca.sum2(Gp.map(N)(Z, pT_mx, Lam, lam_f * w_eff))))
+        e_w = np.zeros(pl.size)
+        e_w[pl.slices["weights"].start + f.n_cost + 1] = 1.0
+        gp = gp + ca.DM(e_w) * (lam_f * ca.sum2(E_ad))
+        self._grad_p = ca.Function("nlp_grad_p", [w, P, lam_f, lam_g], [gp])
 
     def node_states(self, X: np.ndarray, XC: np.ndarray) -> np.ndarray:
         """States at every node of every interval, shape (nx, N, d + 1)."""
@@ -534,14 +614,16 @@ class DirectCollocation:
         dt = time.perf_counter() - t0
         st = self.solver.stats()
         w = np.asarray(sol["x"]).ravel()
+        lam_g = np.asarray(sol["lam_g"]).ravel()
+        # CasADi's convention: lam_p = -d(f + lam_g' g)/dP at the solution
+        lam_p = -np.asarray(self._grad_p(w, P, 1.0, lam_g)).ravel()
         return NLPSolution(
             success=bool(st["success"]), status=str(st["return_status"]),
             iterations=int(st.get("iter_count", -1)), solve_time=dt,
             objective=float(sol["f"]), X=L.unpack(w, "X"), XC=L.unpack(w, "XC"),
             U=L.unpack(w, "U"), T=float(L.unpack(w, "T")[0]) if self.free_time else float(T_lb),
             w=w,
-            lam_g=np.asarray(sol["lam_g"]).ravel(),
-            lam_x=np.asarray(sol["lam_x"]).ravel(), lam_p=np.asarray(sol["lam_p"]).ravel())
+            lam_g=lam_g, lam_x=np.asarray(sol["lam_x"]).ravel(), lam_p=lam_p)
 
     def constraint_violation(self, w, x0, p, weights=None, target=None, T=None) -> np.ndarray:
         """Constraint values ``g(w)`` (for tests and diagnostics); ``T`` for fixed time."""

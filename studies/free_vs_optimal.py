@@ -430,6 +430,8 @@ def main(argv=None) -> int:
             "versions": versions(),
         })
     log(f"wrote {out} in {time.perf_counter() - t0:.1f} s")
+    log(f"free_vs_optimal: wall time {time.perf_counter() - t0:.1f} s on {workers} worker "
+        f"process(es) (this process's CPU time {time.process_time():.1f} s)")
     return 0
 
 

@@ -151,3 +151,90 @@ def test_assembled_and_symbolic_reach_the_same_strike():
     assert out[0].converged and out[1].converged
     assert out[0].iterations == out[1].iterations
     assert out[1].cost == pytest.approx(out[0].cost, rel=1e-9)
+
+
+def _random_point(nlp, free, rng):
+    w = rng.normal(size=nlp.layout.size)
+    if free:
+        w[nlp.layout.slices["T"]] = 0.4
+    P = nlp.plan.pack({"x0": [0.7, 0.1, 0.0, 0.0], "p": paper_arm().param_vector(),
+                       "weights": [-1e-2, -1e-1, 1.0, 1e-2, 1e-3],
+                       "target": [1.0, 0.5, 0.0, 1.0, 0.8, 0.6, 0.8],
+                       **({} if free else {"T": 0.356})})
+    return w, P, rng.normal(size=nlp.g_layout.size)
+
+
+@pytest.mark.parametrize("free", [False, True])
+def test_compiled_functions_equal_interpreted(free):
+    """The compiled interval functions are the same expression graphs as the interpreted
+    ones (C without floating-point contraction): IPOPT's gradient, Jacobian and Hessian
+    agree to 1e-14 relative (a last-bit difference of a libm call at most), and a solve
+    takes the same iterations to the same optimum."""
+    funcs = StrikeOCP(N=4, compiled=False).funcs
+    A = DirectCollocation(funcs, 8, free_time=free, compiled=False)
+    B = DirectCollocation(funcs, 8, free_time=free)
+    assert not A.compiled
+    if not B.compiled:
+        pytest.skip("no C compiler (or OCP_COMPILE=0): nothing compiled to compare")
+    w, P, lam_g = _random_point(A, free, np.random.default_rng(3))
+    for name, args in (("nlp_grad_f", (w, P)), ("nlp_jac_g", (w, P)),
+                       ("nlp_hess_l", (w, P, 1.3, lam_g))):
+        ra, rb = A.solver.get_function(name)(*args), B.solver.get_function(name)(*args)
+        for a, b in zip(ra if isinstance(ra, (list, tuple)) else [ra],
+                        rb if isinstance(rb, (list, tuple)) else [rb]):
+            a, b = np.asarray(ca.densify(a)), np.asarray(ca.densify(b))
+            np.testing.assert_allclose(b, a, rtol=1e-14, atol=1e-14 * np.abs(a).max(), err_msg=name)
+    prob = StrikeProblem(paper_arm(), horizon=0.356, tau_max=(30, 10), rom=(0.0, 2.6))
+    out = [StrikeOCP(N=12, compiled=c).solve(prob, verify=False) for c in (False, None)]
+    assert out[0].iterations == out[1].iterations
+    assert out[1].cost == pytest.approx(out[0].cost, rel=1e-12)
+
+
+class _Keep:
+    """An nlpsol that keeps its last raw output."""
+
+    def __init__(self, solver):
+        self.solver, self.last = solver, None
+
+    def __call__(self, **kw):
+        self.last = self.solver(**kw)
+        return self.last
+
+    def stats(self):
+        return self.solver.stats()
+
+
+@pytest.mark.parametrize("free", [False, True])
+def test_parameter_multipliers_equal_casadis(free):
+    """lam_p, computed by the transcription (CasADi's own calculation is off: compiled
+    functions have no derivatives), equals CasADi's -d(f + lam_g' g)/dP at the same
+    solution, with every kind of parameter in play: effort and smoothness weights, a fixed
+    horizon (a parameter) or a free one. 1e-8 of the largest entry: the same gradient
+    summed in another order."""
+    prob = StrikeProblem(paper_arm(), horizon=0.356 if not free else (0.3, 0.4), tau_max=(30, 10),
+                         rom=(0.0, 2.6), regularisation=1e-3,
+                         objective="cm_speed" if not free else "min_effort",
+                         final_speed=None if not free else 10.0)
+    ocp = StrikeOCP(N=10)
+    _, rows, inputs = ocp.formulation(prob)
+    nlp = ocp.nlp(10, free, rows)
+    sol = nlp.solve(w0=ocp._initial_guess(prob, None, 10), **inputs)
+    assert sol.success
+    opts = dict(nlp.solver_settings.to_casadi())
+    for k in ("no_nlp_grad", "calc_lam_p", "calc_lam_x", "calc_f", "calc_g"):
+        opts.pop(k)  # CasADi's defaults: it computes lam_p itself
+    ref = DirectCollocation(nlp.funcs, 10, free_time=free, path_rows=rows[0], terminal_rows=rows[1],
+                            compiled=False)
+    ref.solver = _Keep(ca.nlpsol("ref", "ipopt", ref.solver.oracle(), opts))
+    raw = ref.solve(w0=sol.w, **inputs)
+    theirs = np.asarray(ref.solver.last["lam_p"]).ravel()
+    assert np.abs(theirs).max() > 0
+    np.testing.assert_allclose(raw.lam_p, theirs, rtol=0, atol=1e-8 * np.abs(theirs).max())
+    # and the compiled NLP's own solve gives the same multipliers at its solution (1e-6 of
+    # the largest: two IPOPT runs converged to 1e-8 from different starts)
+    np.testing.assert_allclose(sol.lam_p, theirs, rtol=0, atol=1e-6 * np.abs(theirs).max())
+
+
+def test_compiled_option_is_checked():
+    with pytest.raises(ValueError, match="compiled must be None, True or False"):
+        StrikeOCP(N=4, compiled="yes")

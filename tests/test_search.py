@@ -120,12 +120,30 @@ def test_warm_results_are_not_changed(small, free_elbow):
 @pytest.mark.parametrize("start_method", ["fork", "spawn"])
 def test_parallel_pool_equals_serial(small, start_method):
     prob = StrikeProblem(paper_arm(), horizon=T, tau_max=(30, 5))
-    kw = dict(n_starts=4, seed=11)
+    kw = dict(n_starts=4, seed=11, n_screen=12)  # screening and verification in the pool too
     serial = multistart(small, prob, **kw)
     with WorkerPool(small, 2, start_method=start_method) as pool:
         par = multistart(small, prob, pool=pool, **kw)
     np.testing.assert_allclose(par.starts["speed"], serial.starts["speed"], rtol=1e-12)
     assert par.cm_speed_final == pytest.approx(serial.cm_speed_final, rel=1e-12)
+    assert list(par.starts["kind"]) == list(serial.starts["kind"])  # the same screened starts
+    assert par.starts["verified"].tolist() == serial.starts["verified"].tolist()
+    assert par.search.candidates == serial.search.candidates
+
+
+def test_pool_screens_and_refines_as_the_serial_functions(small):
+    """WorkerPool.screen splits the profiles over the workers and WorkerPool.refine verifies
+    in them: the same numbers as screen and StrikeOCP.refine in this process (exactly: the
+    same deterministic computations)."""
+    prob = StrikeProblem(paper_arm(), horizon=T, tau_max=(30, 5), rom=(0.0, 2.6))
+    profiles = [U for _, U in torque_profiles(9, 16, (30, 5), seed=4)]
+    r = small.solve(prob, guess=profiles[1], verify=False)
+    with WorkerPool(small, 2) as pool:
+        np.testing.assert_array_equal(pool.screen(prob, profiles), screen(prob, profiles))
+        assert pool.screen(prob, []).size == 0
+        v, = pool.refine([r])
+    ref = small.refine(r)
+    assert (v.status, v.N, v.cm_speed_final) == (ref.status, ref.N, ref.cm_speed_final)
 
 
 def test_bad_search_settings_raise(small):
@@ -188,3 +206,25 @@ def test_continuation_keeps_the_better_and_adopts_nested(small, monkeypatch):
     rel = cur.trajectory.q[:, 0] - cur.trajectory.q[:, 1]
     tight = prob.replace(tau_max=(30, 10), rom=(0.0, float(rel.max()) * 0.5))
     assert adopt_nested(dataclasses.replace(cur, problem=tight), better, "x").cost == cur.cost
+
+
+def test_family_down_pass_in_the_pool_equals_serial(small):
+    """solve_family's down pass, run as independent chains in the pool's workers, gives the
+    same results and starts tables as the serial pass (exactly: the same computations)."""
+    from ocp.continuation import _down_chains, solve_family
+
+    base = StrikeProblem(paper_arm(), horizon=T, tau_max=(30, 0))
+    problems = {f"e{e}{s}": base.replace(tau_max=(30, e), rom=(0.0, 2.6) if s else None)
+                for e in (0, 5, 10) for s in ("_rom", "")}
+    order = [f"e{e}{s}" for s in ("_rom", "") for e in (0, 5, 10)]
+    warm = {n: [] for n in order}
+    down = {f"e{lo}{s}": f"e{hi}{s}" for s in ("_rom", "") for lo, hi in ((0, 5), (5, 10))}
+    assert len(_down_chains(order, down)) == 2  # one chain per ROM setting
+    kw = dict(seed=3, n_starts=2, n_verify=1)
+    serial = solve_family(small, problems, order, warm, down, **kw)
+    with WorkerPool(small, 2) as pool:
+        par = solve_family(small, problems, order, warm, down, pool=pool, **kw)
+    for n in order:
+        assert par[n].cm_speed_final == serial[n].cm_speed_final, n
+        assert par[n].starts["kind"].tolist() == serial[n].starts["kind"].tolist(), n
+        assert par[n].search.chosen_start == serial[n].search.chosen_start, n

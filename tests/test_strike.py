@@ -256,6 +256,33 @@ def test_contact_strike_reaches_target():
     assert r.hand_speed_final >= free.hand_speed[np.searchsorted(free.t, t_star)] * 0.99
 
 
+def test_full_reach_target_is_imposed_by_segment_directions():
+    """A hand target at full reach (every segment pointing at it) enters the NLP as regular
+    segment-direction rows instead of the degenerate hand rows; a target a little closer
+    keeps the hand rows. The two NLPs of the full-reach problem have the same optimum from
+    the same start (1e-6 relative: both converged to IPOPT's 1e-8, the hand rows only
+    degenerately), the reformulated one in fewer iterations, with the hand on target."""
+    ch = paper_arm()
+    th = 3.0  # rad: target direction, segments at alpha = beta = th
+    target = (-2.0 * np.cos(th), 2.0 * np.sin(th))
+    prob = StrikeProblem(ch, horizon=(0.2, 0.5), tau_max=(30, 15), objective="hand_speed",
+                         straight=True, hand_target=target, rom=(0.0, 2.6))
+    ocp = StrikeOCP(N=16)
+    reach, rows, inputs = ocp.formulation(prob)
+    assert reach and 4 not in rows[1] and 5 not in rows[1]  # hand rows replaced
+    assert not ocp.formulation(prob.replace(hand_target=tuple(0.99 * np.array(target))))[0]
+    new = ocp.solve(prob, verify=False)
+    assert new.converged and new.settings["full_reach_target"]
+    std_rows, std_inputs = prob.constraint_rows(), prob.nlp_inputs()
+    w0 = ocp._initial_guess(prob, None, 16)
+    old = ocp.nlp(16, True, std_rows).solve(w0=w0, **std_inputs)
+    assert old.success
+    assert new.cost == pytest.approx(old.objective, rel=1e-6)
+    assert new.iterations < old.iterations
+    np.testing.assert_allclose(new.trajectory.kin["hand"][-1], target, atol=1e-7)
+    np.testing.assert_allclose(new.trajectory.q[-1], [th, th], atol=1e-7)
+
+
 def test_bad_inputs_raise_with_the_field_named(ocp60):
     ch = paper_arm()
     P = lambda **kw: StrikeProblem(ch, **{"horizon": 0.3, "tau_max": (30, 1), **kw})  # noqa: E731
