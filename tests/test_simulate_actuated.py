@@ -30,7 +30,8 @@ def _tau(gen, a, w_short):
 def test_delayed_release_matches_hand_written_dynamics():
     """Shoulder extensors (the forward swing) fully active from the start, elbow locked
     straight until 0.12 s, then the elbow extensors fully active (activation as the
-    control). Phase 1 by hand: one rigid body, I_O theta'' = tau_s(theta') - m g d cos(theta); phase 2: the two-segment arm.
+    control). Phase 1 by hand: one rigid body, I_O theta'' = tau_s(theta') - m g d cos(theta);
+    phase 2: the two-segment arm.
     Tolerance 1e-6 rad and rad/s: both integrators run at 1e-10..1e-11 over 0.3 s; the
     release instant is a knot of both."""
     act = default_arm_actuators(activation="direct")
