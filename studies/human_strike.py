@@ -1561,7 +1561,7 @@ def main(argv=None) -> int:
         for (g, kind), tab in searches.items():
             tab.to_csv(tmp / "delay_search" / f"{g}_{kind}.csv", index=False)
         alex["sweep"].to_csv(tmp / "published_model.csv", index=False)
-        dpi = 70 if args.quick else 80
+        dpi = 40 if args.quick else 80
         figs = {"answer.png": lambda: answer_figure(table)}  # drawn, saved and closed one by one
         for case in cases:
             outs = [o for o in outcomes if o.case is case]
@@ -1575,11 +1575,15 @@ def main(argv=None) -> int:
                 o, {k: searches[(g, k)] for k in KINDS}, f"{g}: forward velocity and delay search")
             figs[f"figures/energy_{g}.png"] = lambda o=outs, g=g: energy_figure(
                 o, frames, f"{g}: energy flow per joint")
+        fig_times = {}
         for fname, draw in figs.items():
+            t_fig = time.perf_counter()
             fig = draw()
             fig.savefig(tmp / fname, dpi=dpi)
             plt.close(fig)
-        log(f"figures written ({len(figs)})")
+            fig_times[fname] = time.perf_counter() - t_fig
+        log(f"figures written ({len(figs)}): " + ", ".join(f"{k.split('/')[-1]} {v:.1f} s"
+                                                          for k, v in fig_times.items()))
         write_report(tmp / "report.md", table, alex, cfg, args, time.perf_counter() - t0, wrist,
                      segments, acts)
         write_json(tmp / "summary.json", {
