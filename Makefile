@@ -23,7 +23,7 @@ run: $(STAMP)
 	@if [ -f studies/sweeps.py ]; then MPLBACKEND=Agg $(PY) studies/sweeps.py; fi
 
 test: $(STAMP)
-	MPLBACKEND=Agg $(PY) -m pytest
+	MPLBACKEND=Agg $(PY) -m pytest -n auto
 
 bench: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[bench]'

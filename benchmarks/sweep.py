@@ -63,6 +63,8 @@ def naive_loop(sweep: Sweep) -> tuple[list[float], float]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--points", type=int, default=50, help="grid points (default 50)")
+    ap.add_argument("--chunk-size", type=int, default=None,
+                    help="points per chunk of ours (default: Sweep's default)")
     ap.add_argument("--out", type=Path, default=None,
                     help="scratch directory for the sweeps (default a temporary one, removed)")
     args = ap.parse_args(argv)
@@ -71,7 +73,9 @@ def main(argv=None) -> int:
     t_star = free.first("straight")
     sc = next(s for s in canonical_scenarios() if s.name == SCENARIO)
     base = sc.problem(chain, t_star)
-    sweep = Sweep(base=base, axes={"tau_max.elbow": np.linspace(0.0, 30.0, args.points)}, **SETTINGS)
+    chunk = {} if args.chunk_size is None else {"chunk_size": args.chunk_size}
+    sweep = Sweep(base=base, axes={"tau_max.elbow": np.linspace(0.0, 30.0, args.points)}, **SETTINGS,
+                  **chunk)
     scratch = Path(args.out or tempfile.mkdtemp(prefix="ocp-sweep-bench-"))
     print(f"sweep benchmark: {SCENARIO}, tau_max.elbow 0-30 N m, {len(sweep)} points; {SETTINGS}; "
           f"{sweep!r}")
