@@ -1563,7 +1563,7 @@ def main(argv=None) -> int:
         alex["sweep"].to_csv(tmp / "published_model.csv", index=False)
         dpi = 40 if args.quick else 80
         figs = {"answer.png": lambda: answer_figure(table)}  # drawn, saved and closed one by one
-        for case in cases:
+        for case in (cases[:1] if args.quick else cases):  # quick: one group's figures (smoke test)
             outs = [o for o in outcomes if o.case is case]
             g = case.group
             figs[f"figures/sticks_{g}.png"] = lambda o=outs, g=g: stick_panels(o, f"{g}: from rest to release")
