@@ -114,7 +114,7 @@ def sweeps(cfg: dict, seed: int) -> dict[str, Sweep]:
     def settings(kind):
         s = dict(cfg[kind])
         max_N = s.pop("max_N")
-        return dict(s, seed=seed, verify=VerifyOptions(max_N=max_N))
+        return dict(s, seed=seed, verify=VerifyOptions(max_N=max_N), sensitivities=True)
 
     out = {}
     if cfg["paper_elbow"]:
@@ -193,6 +193,14 @@ def describe(name: str, sw: Sweep, table) -> list[str]:
                        + ((t["horizon_s"] - hi_T).abs() <= 1e-6 * hi_T).sum())
         lines += [f"Release time free in [{lo_T:g}, {hi_T:g}] s: at a bound at {at_bound} of "
                   f"{len(t)} points (there the optimum lies at or beyond the bound).", ""]
+    el = [c for c in t.columns if c.startswith("elasticity[")]
+    mid = t.iloc[len(t) // 2]
+    if el and np.isfinite(mid[el].to_numpy(float)).any():
+        top = sorted(((c[len("elasticity["):-1], float(mid[c])) for c in el if np.isfinite(mid[c])),
+                     key=lambda kv: -abs(kv[1]))[:5]
+        lines += [f"Largest elasticities at {x} = {mid[x]:.4g}{u} (% speed per % parameter, from the "
+                  "NLP's multipliers; every point's are the `elasticity[...]` columns of "
+                  "sweep.csv): " + ", ".join(f"{k} {v:+.2f}" for k, v in top) + ".", ""]
     cols = [x, "speed_final", "whip_share", "horizon_s", "status", "chosen_start_kind",
             "mesh_intervals"]
     lines += ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
