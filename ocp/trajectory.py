@@ -110,6 +110,22 @@ class Trajectory:
         """Speed of the distal endpoint (hand), m/s."""
         return np.linalg.norm(self.kin["hand_vel"], axis=1)
 
+    def point_speed(self, name: str) -> np.ndarray:
+        """Speed of the chain's point mass ``name`` (a ball in the hand...), m/s.
+
+        The point sits at ``distance`` along its segment k: its velocity is the velocity of
+        segment k's proximal joint plus ``distance q_k' (sin q_k, cos q_k)`` (the segment's
+        direction is ``(-cos q_k, sin q_k)``)."""
+        pms = {pm.name: pm for pm in self.chain.point_masses}
+        if name not in pms:
+            raise ValueError(f"point: {name!r} is not a point mass of the chain; its point masses: "
+                             f"{sorted(pms)}")
+        pm = pms[name]
+        k, L = pm.segment, self.chain.lengths
+        turn = np.stack([np.sin(self.q), np.cos(self.q)], axis=-1) * self.qd[..., None]  # (t, n, 2)
+        vel = np.einsum("i,tid->td", L[:k], turn[:, :k]) + pm.distance * turn[:, k]
+        return np.linalg.norm(vel, axis=1)
+
     @property
     def energy(self) -> np.ndarray:
         """Total mechanical energy ``T + U``, J."""
@@ -138,5 +154,8 @@ class Trajectory:
         cols["kinetic"] = self.kinetic
         cols["potential"] = self.potential
         cols["work"] = self.work
+        for pm in self.chain.point_masses:  # after the contract's columns: e.g. ball_speed
+            key = f"{pm.name}_speed"
+            cols[key if key not in cols else f"point_{key}"] = self.point_speed(pm.name)
         cols.update(self.extra)
         return pd.DataFrame(cols)

@@ -294,3 +294,23 @@ def test_sigterm_handler_exception_surfaces_from_cvodes():
     assert "try a looser" not in err and "RuntimeError" not in err, err
     assert out.strip() == "Terminated", (out, err)
     assert proc.returncode == 143, err
+
+
+def test_point_mass_speed_column():
+    """A point mass's speed column: at the distal end it is the hand's speed (the package's
+    kinematics function), and a point on the upper arm moves at distance x |alpha'| (1e-12:
+    the same kinematics, two derivations). A wrong segment index or a missing proximal-joint
+    term fails one of them."""
+    from ocp.model import Chain, PointMass
+
+    base = paper_arm()
+    L = base.lengths
+    pms = (PointMass(segment=1, distance=L[1], mass=0.1, name="ball"),
+           PointMass(segment=0, distance=0.3, mass=0.05, name="band"))
+    arm = Chain(base.segments, g=base.g, point_masses=pms)
+    tr = simulate(arm, np.linspace(0.0, 0.3, 61), [30.0, 0.0], [np.pi / 4, 0.0])
+    df = tr.to_dataframe()
+    np.testing.assert_allclose(df["ball_speed"], df["hand_speed"], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(df["band_speed"], 0.3 * np.abs(df["alpha_dot"]), rtol=1e-12, atol=1e-12)
+    with pytest.raises(ValueError, match="'racket' is not a point mass"):
+        tr.point_speed("racket")
