@@ -28,7 +28,7 @@ import sys
 import threading
 from pathlib import Path
 
-from .io import EXIT_INTERRUPTED, EXIT_TERMINATED, EXIT_USAGE, StudyError, run_study
+from .io import EXIT_INTERRUPTED, EXIT_TERMINATED, EXIT_USAGE, StudyError, _Terminated, run_study
 
 __all__ = ["main", "build_parser", "EXIT_CODES", "EXIT_OK", "EXIT_ERROR", "EXIT_UNVERIFIED"]
 
@@ -255,12 +255,10 @@ def _cmd_run(args, sweep: bool) -> int:
                              executor=getattr(args, "executor", None),
                              scheduler=getattr(args, "scheduler", None), progress=not args.quiet,
                              log=(lambda _m: None) if args.quiet else None)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, _Terminated) as exc:
         if study.kind != "sweep":
             raise
-        sys.stderr.write(f"\nocp {args.command}: interrupted; the points completed so far are kept: "
-                         "run the same command again to compute only the missing ones\n")
-        return EXIT_INTERRUPTED
+        return _sweep_stopped(args, exc)
     if not res.all_verified:
         sys.stderr.write(f"ocp: warning: not every optimum is verified; see {res.out / 'report.md'}\n"
                          if study.kind != "sweep" else
@@ -268,6 +266,21 @@ def _cmd_run(args, sweep: bool) -> int:
         if args.strict:
             return EXIT_UNVERIFIED
     return EXIT_OK
+
+
+def _sweep_stopped(args, exc: BaseException) -> int:
+    """A sweep stopped by Ctrl-C or SIGTERM: one line, and 130 or 143.
+
+    This is a Python function on purpose: being called while the interrupt is handled is
+    what tells :class:`_InterruptGuard` that the interrupt reached Python, so that it stops
+    raising it again (with only C calls in the handler, the guard would raise it at the next
+    Python call, in the guard's own exit, and the command would die of the interrupt with
+    tracebacks instead of returning its status).
+    """
+    how = "interrupted" if isinstance(exc, KeyboardInterrupt) else "terminated"
+    sys.stderr.write(f"\nocp {args.command}: {how}; the points completed so far are kept: run "
+                     "the same command again to compute only the missing ones\n")
+    return EXIT_INTERRUPTED if isinstance(exc, KeyboardInterrupt) else EXIT_TERMINATED
 
 
 def _cmd_animate(args) -> int:

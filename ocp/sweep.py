@@ -60,7 +60,7 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from .io import check_writable, to_json_safe, versions
+from .io import StudyError, check_writable, to_json_safe, versions
 from .parameters import parameter_names, parameter_unit, set_parameters
 from .problem import StrikeProblem
 from .results import StrikeResult
@@ -495,6 +495,7 @@ def _solve_point(ocp: StrikeOCP, task: dict, i: int, params: dict, problem: Stri
            "warm_starts": len(warm), "warm_from": " ".join(str(j) for j, _ in warm_recs),
            "chosen_start_kind": chosen, **_whip(r),
            "rate_limit_active": bool(r.settings.get("rate_limit_active", False))}
+    row.update(params)  # a swept result column (horizon_s) keeps the parameter's value exactly
     note = ""
     if task["sensitivities"] and r.success:
         from .sensitivity import sensitivities
@@ -553,9 +554,45 @@ def _solve_chunk(task: dict, on_point=None) -> list[tuple[dict, str | None]]:
     return new
 
 
-def _init_local_worker():
+#: Seconds between two checks, in a local worker, that the process which started it is alive.
+_PARENT_POLL_S = 0.5
+
+
+def _exit_with_parent(parent: int) -> None:
+    """Stop this worker process as soon as ``parent`` (the sweep's process) is gone.
+
+    A parent killed by SIGKILL cannot stop its workers, and a ``ProcessPoolExecutor``
+    worker then waits for work forever (an orphan holding memory and a core's worth of
+    solves). On Linux the kernel sends SIGKILL at the parent's death (``PR_SET_PDEATHSIG``);
+    everywhere a daemon thread also polls the parent's pid every ``_PARENT_POLL_S`` s. The
+    worker's files are written atomically, so stopping it at any moment loses only the point
+    it was solving.
+    """
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):
+            pass
+
+    def watch():
+        while True:
+            if os.getppid() != parent:
+                os._exit(1)
+            time.sleep(_PARENT_POLL_S)
+
+    if os.getppid() != parent:  # died before the death signal was set
+        os._exit(1)
+    threading.Thread(target=watch, name="ocp-sweep-parent-watch", daemon=True).start()
+
+
+def _init_local_worker(parent: int | None = None):
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not a forked parent's handler: just stop
+    if parent is not None:
+        _exit_with_parent(parent)
 
 
 # --------------------------------------------------------------------------------------
@@ -593,12 +630,14 @@ def _prepare_out(sweep: Sweep, out) -> Path:
     if out.exists():
         if meta.exists():
             try:
-                old = json.loads(meta.read_text()).get("fingerprint")
+                there = json.loads(meta.read_text())
             except ValueError:
-                old = None
+                there = {}
+            there = there if isinstance(there, dict) else {}
+            old = there.get("fingerprint")
             if old != fp:
-                raise ValueError(f"out: {out} holds another sweep (settings fingerprint {old}, this "
-                                 f"sweep's {fp}); choose another directory or remove it")
+                raise ValueError(f"out: {out} holds another sweep ({_differences(sweep, there)}); "
+                                 "choose another directory, or remove it to start this sweep there")
         elif any(p for p in out.iterdir() if not p.name.startswith(".")):
             raise ValueError(f"out: {out} exists and is not a sweep directory (no sweep.json); "
                              "choose a new or empty directory")
@@ -608,6 +647,40 @@ def _prepare_out(sweep: Sweep, out) -> Path:
         for p in d.glob(".*.tmp"):
             p.unlink(missing_ok=True)
     return out
+
+
+def _differences(sweep: Sweep, there: dict, most: int = 4) -> str:
+    """What makes the sweep recorded in a ``sweep.json`` (``there``) another sweep, in words."""
+    from . import __version__
+
+    mine = json.loads(json.dumps(to_json_safe(sweep.to_dict())))
+    theirs = there.get("sweep")
+    if not isinstance(theirs, dict):
+        return "its sweep.json is not readable"
+    found = []
+
+    def walk(a, b, path):
+        if isinstance(a, dict) and isinstance(b, dict):
+            for k in list(dict.fromkeys([*b, *a])):
+                walk(a.get(k), b.get(k), f"{path}.{k}" if path else str(k))
+        elif a != b:
+            found.append((path, a, b))
+
+    walk(mine, theirs, "")
+    skip = {"continuation_order", "chunks"}  # follow from axes, points and chunk_size
+    found = [f for f in found if f[0] not in skip]
+
+    def short(v):
+        text = json.dumps(v)
+        return text if len(text) <= 40 else text[:37] + "..."
+
+    words = [f"{path} = {short(b)} there, {short(a)} in this sweep" for path, a, b in found[:most]]
+    if len(found) > most:
+        words.append(f"and {len(found) - most} more differences")
+    if there.get("ocp_version") != __version__:
+        words.append(f"written by ocp {there.get('ocp_version')}, this is ocp {__version__}")
+    return "; ".join(words) or f"settings fingerprint {there.get('fingerprint')}, this sweep's " \
+                                f"{sweep.fingerprint()}"
 
 
 def _load_records(sweep: Sweep, out: Path, stems: dict) -> dict[int, dict]:
@@ -640,7 +713,8 @@ def _tasks(sweep: Sweep, out: Path | None, records: dict, stems: dict) -> list[d
 
 def _table(sweep: Sweep, records: dict) -> pd.DataFrame:
     rows = [records[i]["row"] for i in range(len(sweep))]
-    fixed = ["point", *sweep.names, *TABLE_COLUMNS]
+    # a swept parameter that is also a result column (horizon_s) is one column, the parameter's
+    fixed = list(dict.fromkeys(["point", *sweep.names, *TABLE_COLUMNS]))
     extra = []
     for r in rows:
         extra += [k for k in r if k not in fixed and k != "message" and k not in extra]
@@ -673,7 +747,7 @@ def _run_local(tasks, workers, out, stems, records, log, total, fp):
     from concurrent.futures.process import BrokenProcessPool
 
     ex = ProcessPoolExecutor(min(workers, len(tasks)), mp.get_context(),
-                             initializer=_init_local_worker)
+                             initializer=_init_local_worker, initargs=(os.getpid(),))
     try:
         futures = [ex.submit(_solve_chunk, t) for t in tasks]
         pending = set(futures)
@@ -706,6 +780,10 @@ def _run_local(tasks, workers, out, stems, records, log, total, fp):
     ex.shutdown(wait=True)
 
 
+def _main_thread() -> bool:
+    return threading.current_thread() is threading.main_thread()
+
+
 def _run_dask(tasks, workers, scheduler, out, stems, records, log, total, fp):
     import logging
 
@@ -713,15 +791,25 @@ def _run_dask(tasks, workers, scheduler, out, stems, records, log, total, fp):
 
     cluster = None
     if scheduler is None:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
+        # the workers ignore Ctrl-C (a terminal sends it to the whole process group): it is
+        # this process's to handle, which closes the cluster; the scheduler's HTTP server
+        # (started even without a dashboard) on a free port, not on a busy 8787 with a warning
+        previous = signal.getsignal(signal.SIGINT) if _main_thread() else None
+        if previous is not None:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)  # inherited by the spawned workers
+        try:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=logging.ERROR,
+                                   scheduler_kwargs={"dashboard_address": ":0"})
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGINT, previous)
         client = Client(cluster)
         log.say(f"dask LocalCluster of {workers} worker processes at {cluster.scheduler_address}")
     else:
-        client = Client(scheduler, timeout=30)
-        log.say(f"dask cluster at {scheduler}: "
-                f"{len(client.scheduler_info().get('workers', {}))} workers")
+        client = _dask_connect(Client, scheduler)
     try:
+        _check_dask_workers(client, scheduler or cluster.scheduler_address, log, scheduler is not None)
         # do the workers see the output directory? then they write the records themselves
         probe = out / "points" / f".probe-{secrets.token_hex(8)}"
         probe.write_text("")
@@ -737,8 +825,20 @@ def _run_dask(tasks, workers, scheduler, out, stems, records, log, total, fp):
         futures = [client.submit(_solve_chunk, t, key=f"ocp-sweep-{fp}-chunk-{t['chunk']}",
                                  pure=False) for t in tasks]
         pending = set(futures)
+        alone_since, checked = None, time.monotonic()
         while pending:
             time.sleep(_POLL_S)
+            if time.monotonic() - checked > 2.0:  # every worker gone: tasks would wait forever
+                checked = time.monotonic()
+                if client.nthreads():
+                    alone_since = None
+                elif alone_since is None:
+                    alone_since = checked
+                elif checked - alone_since > DASK_NO_WORKER_TIMEOUT_S:
+                    raise RuntimeError(
+                        f"no Dask worker left at {scheduler or cluster.scheduler_address} for "
+                        f"{DASK_NO_WORKER_TIMEOUT_S:g} s (they died or left); the completed "
+                        f"points are kept in {out / 'points'}: run the sweep again")
             if shared:
                 for rec in _new_records(out, stems, records, fp):
                     records[rec["point"]] = rec
@@ -762,6 +862,58 @@ def _run_dask(tasks, workers, scheduler, out, stems, records, log, total, fp):
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+#: Seconds to wait for an existing Dask scheduler to answer, and for it to have a worker.
+DASK_CONNECT_TIMEOUT_S = 30.0
+#: Seconds a Dask sweep waits, once every usable worker is gone, before giving up.
+DASK_NO_WORKER_TIMEOUT_S = 60.0
+
+
+def _dask_connect(Client, scheduler: str):
+    """A client of the scheduler at ``scheduler``, or a one-line :class:`StudyError`."""
+    try:
+        return Client(scheduler, timeout=DASK_CONNECT_TIMEOUT_S)
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise StudyError(f"scheduler: cannot connect to the Dask scheduler at {scheduler!r} ({msg}; "
+                         f"connections time out after {DASK_CONNECT_TIMEOUT_S:g} s): is it running, "
+                         "and is the address tcp://host:port?") from None
+
+
+def _check_dask_workers(client, address: str, log, existing: bool) -> list[str]:
+    """The workers that import this version of ``ocp``; a :class:`StudyError` when none does.
+
+    A worker that cannot import the package cannot even unpickle a task: Dask then closes
+    it and reschedules the task elsewhere, so a cluster of such workers only would leave the
+    sweep waiting forever. Each worker is asked for ``ocp.__version__`` (by ``eval`` of a
+    string: a built-in, which any worker can unpickle). The others are reported; tasks are
+    not pinned to the usable workers (Dask's own restarts give a worker a new address).
+    """
+    from . import __version__
+
+    try:
+        client.wait_for_workers(1, timeout=DASK_CONNECT_TIMEOUT_S)
+    except TimeoutError:
+        raise StudyError(f"scheduler: the Dask scheduler at {address} has no worker after "
+                         f"{DASK_CONNECT_TIMEOUT_S:g} s; start some (dask worker {address})") from None
+    answers = client.run(eval, "__import__('ocp.sweep').__version__", on_error="return")
+    usable, bad = [], []
+    for worker, answer in sorted(answers.items()):
+        if isinstance(answer, BaseException):
+            bad.append(f"{worker}: cannot import ocp.sweep ({type(answer).__name__}: {answer})")
+        elif answer != __version__:
+            bad.append(f"{worker}: ocp {answer}, this process has ocp {__version__}")
+        else:
+            usable.append(worker)
+    if not usable:
+        raise StudyError(f"scheduler: no worker of the Dask cluster at {address} can run the sweep: "
+                         + "; ".join(bad) + "; install this package (the same version) where the "
+                         "workers run")
+    if existing or bad:
+        log.say(f"dask cluster at {address}: {len(usable)} workers with ocp {__version__}"
+                + (f"; {len(bad)} that cannot run the sweep: " + "; ".join(bad) if bad else ""))
+    return usable
 
 
 def run_sweep(sweep: Sweep, out, executor: str = "local", workers: int | None = None,
@@ -800,7 +952,12 @@ def run_sweep(sweep: Sweep, out, executor: str = "local", workers: int | None = 
     ValueError
         Bad arguments, or ``out`` holding another sweep or other files.
     ocp.io.StudyError
-        ``out`` cannot be written.
+        ``out`` cannot be written; or, with ``scheduler``, the scheduler does not answer
+        within :data:`DASK_CONNECT_TIMEOUT_S` s, has no worker, or none of its workers
+        imports this version of ``ocp``.
+    RuntimeError
+        Dask only: every worker left and none came back within
+        :data:`DASK_NO_WORKER_TIMEOUT_S` s (the completed points are kept).
     KeyboardInterrupt
         On Ctrl-C, after stopping the workers; the completed points are kept.
     """

@@ -315,3 +315,163 @@ def test_two_axes_plot_heat_maps_and_lines(tmp_path):
     assert sorted(f.name for f in files) == ["speed.png", "speed_lines.png", "whip_share.png",
                                              "whip_share_lines.png"]
     assert all(f.stat().st_size > 5000 for f in files)
+
+
+# -- found by running sweeps as a user would ------------------------------------------
+def test_a_swept_horizon_is_one_column_and_the_sweep_finishes(tmp_path):
+    """horizon_s is both a parameter and a result column: one column (the parameter's value),
+    not two (which made the plots fail with 'column label not unique')."""
+    sw = make_sweep(axes={"horizon_s": [0.30, 0.34]})
+    table = run_sweep(sw, tmp_path / "hor", executor="serial", progress=False)
+    assert list(table.columns).count("horizon_s") == 1
+    assert list(table["horizon_s"]) == [0.30, 0.34]  # exactly the swept values
+    assert (tmp_path / "hor" / "speed.png").exists()
+    assert list(pd.read_csv(tmp_path / "hor" / "sweep.csv").columns).count("horizon_s") == 1
+
+
+def _gone(pid: int) -> bool:
+    """True when ``pid`` has exited (a zombie not yet reaped counts as exited)."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] in ("Z", "X")
+    except FileNotFoundError:
+        return True
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_local_workers_exit_when_the_sweep_process_is_killed(tmp_path):
+    """SIGKILL the sweep's own process only (not its group): its local workers must not live
+    on as orphans (a ProcessPoolExecutor worker waits for work forever otherwise)."""
+    out = tmp_path / "orphans"
+    code = (f"import sys; sys.path.insert(0, {str(HERE)!r}); from test_sweep import make_sweep; "
+            f"from ocp.sweep import run_sweep; run_sweep(make_sweep(), {str(out)!r}, "
+            "executor='local', workers=2, progress=False)")
+    env = dict(os.environ, MPLBACKEND="Agg")
+    proc = subprocess.Popen([sys.executable, "-c", code], start_new_session=True, env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 120
+        while time.time() < deadline and proc.poll() is None:
+            if (out / "points").exists() and list((out / "points").glob("point_*.json")):
+                break
+            time.sleep(0.02)
+        workers = [int(line.split()[0]) for line in subprocess.run(
+            ["ps", "-o", "pid=", "--ppid", str(proc.pid)], capture_output=True, text=True).stdout.splitlines()]
+        assert workers, "the sweep had no worker processes when it was killed"
+        proc.kill()
+        proc.wait()
+        deadline = time.time() + 10  # the workers poll their parent every 0.5 s
+        while time.time() < deadline and not all(_gone(p) for p in workers):
+            time.sleep(0.1)
+        alive = [p for p in workers if not _gone(p)]
+        assert not alive, f"worker processes {alive} outlived the killed sweep"
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)  # whatever is left of this test's group
+        except ProcessLookupError:
+            pass
+
+
+_STOPPED = """
+import signal, sys
+signal.signal(signal.SIGINT, signal.default_int_handler)
+import ocp.runner
+from ocp.cli import main
+
+def run_study_file(*args, **kwargs):  # the sweep is stopped at once, as by the user
+    signal.raise_signal(getattr(signal, sys.argv[1]))
+    raise AssertionError("the signal did not stop the run")
+
+ocp.runner.run_study_file = run_study_file
+sys.exit(main(["sweep", sys.argv[2], "--out", sys.argv[3]]))
+"""
+
+
+@pytest.mark.parametrize("sig, status, how", [("SIGINT", 130, "interrupted"), ("SIGTERM", 143, "terminated")])
+def test_a_stopped_sweep_command_exits_with_its_status_and_one_line(tmp_path, sig, status, how):
+    """Ctrl-C and SIGTERM of `ocp sweep`: status 130 / 143 and one line saying the completed
+    points are kept, no traceback. The interrupt is raised in Python with no Python call
+    while the sweep command handles it, which left the CLI's interrupt guard armed: the
+    command then died of the interrupt (status -2, tracebacks) or said 'no results written'."""
+    study = tmp_path / "s.toml"
+    study.write_text('[study]\nname = "s"\nkind = "sweep"\n[model]\npreset = "paper"\n'
+                     '[actuators]\ntau_max_Nm = [30.0, 15.0]\n[task]\nhorizon_s = 0.356\n'
+                     '[sweep]\ngrid = {"tau_max.elbow" = [5.0, 10.0]}\n')
+    r = subprocess.run([sys.executable, "-c", _STOPPED, sig, str(study), str(tmp_path / "out")],
+                       capture_output=True, text=True, timeout=120)
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert r.returncode == status, r.stderr
+    assert "Traceback" not in r.stderr
+    assert lines[-1] == (f"ocp sweep: {how}; the points completed so far are kept: run the same "
+                         "command again to compute only the missing ones")
+
+
+def test_an_unreachable_scheduler_is_one_bounded_error(tmp_path, monkeypatch):
+    """A wrong scheduler address: a StudyError naming the address and the connection timeout
+    (it was Dask's OSError, a traceback in `ocp sweep`), after at most that timeout."""
+    import socket
+
+    import ocp.sweep as sweep_mod
+
+    pytest.importorskip("distributed")
+    with socket.socket() as s:  # a port nothing listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    monkeypatch.setattr(sweep_mod, "DASK_CONNECT_TIMEOUT_S", 2.0)
+    t0 = time.perf_counter()
+    with pytest.raises(StudyError, match=rf"scheduler: cannot connect to the Dask scheduler at "
+                                         rf"'tcp://127.0.0.1:{port}' .*connections time out after 2 s"):
+        run_sweep(make_sweep(), tmp_path / "d", executor="dask", scheduler=f"tcp://127.0.0.1:{port}",
+                  progress=False)
+    assert time.perf_counter() - t0 < 20  # 2 s of connecting, plus Dask's own start-up
+
+
+class _FakeClient:
+    """What _check_dask_workers asks of a Dask client: workers, and their answers to eval."""
+
+    def __init__(self, answers, has_workers=True):
+        self.answers, self.has_workers, self.asked = answers, has_workers, None
+
+    def wait_for_workers(self, n, timeout=None):
+        if not self.has_workers:
+            raise TimeoutError
+
+    def run(self, function, *args, on_error="raise"):
+        assert on_error == "return"
+        self.asked = function(*args)  # the question itself runs here: this process imports ocp
+        return self.answers
+
+
+def test_dask_workers_that_cannot_run_the_sweep_are_reported_not_waited_for():
+    """A cluster whose workers cannot import ocp (or have another version) would leave the
+    sweep waiting forever (Dask closes such a worker at the first task and reschedules it);
+    it is refused in one line naming each worker and why. Mixed clusters go on, saying so."""
+    from ocp import __version__
+    from ocp.sweep import _check_dask_workers
+
+    class Log:
+        said = []
+
+        def say(self, text):
+            self.said.append(text)
+
+    bad = {"tcp://a:1": ModuleNotFoundError("No module named 'ocp'"), "tcp://b:2": "0.0.1"}
+    client = _FakeClient(bad)
+    with pytest.raises(StudyError, match=r"no worker of the Dask cluster at tcp://s:1 can run the sweep: "
+                                         r"tcp://a:1: cannot import ocp.sweep \(ModuleNotFoundError.*"
+                                         rf"tcp://b:2: ocp 0.0.1, this process has ocp {__version__}"):
+        _check_dask_workers(client, "tcp://s:1", Log(), True)
+    assert client.asked == __version__  # the question the workers answer: ocp's version
+    mixed = _FakeClient({**bad, "tcp://c:3": __version__})
+    assert _check_dask_workers(mixed, "tcp://s:1", Log(), True) == ["tcp://c:3"]
+    assert "1 workers with ocp" in Log.said[-1] and "2 that cannot run the sweep" in Log.said[-1]
+    with pytest.raises(StudyError, match=r"tcp://s:1 has no worker after 30 s"):
+        _check_dask_workers(_FakeClient({}, has_workers=False), "tcp://s:1", Log(), True)
+
+
+def test_another_sweeps_directory_says_what_differs(reference, tmp_path):
+    out, _, _ = reference
+    with pytest.raises(ValueError, match=r"holds another sweep \(N = 16 there, 12 in this sweep\)"):
+        run_sweep(make_sweep(N=12), out, executor="serial", progress=False)
+    with pytest.raises(ValueError, match=r"axes.tau_max.elbow = \[0.0, 5.0, .* there, \[0.0, 5.0\] in this"):
+        run_sweep(make_sweep(axes={"tau_max.elbow": [0.0, 5.0]}), out, executor="serial", progress=False)
