@@ -611,14 +611,16 @@ def _run_sweep(study: Study, out: Path, *, quick, workers, executor, scheduler, 
     sweep = Sweep(base=study.problem(), axes=axes, points=points, N=s["N"], degree=s["degree"],
                   n_starts=s["n_starts"], n_screen=s["n_screen"], n_verify=s["n_verify"], seed=s["seed"],
                   verify=VerifyOptions(tol=s["verify_tol"], max_N=s["max_N"]),
-                  sensitivities=sw["sensitivities"])
+                  sensitivities=bool(sw["sensitivities"] or study.data["outputs"]["sensitivities"]))
     n_pts = len(points) if points is not None else int(np.prod([len(v) for v in axes.values()]))
     say(f"  sweep of {n_pts} points, executor {executor}"
         + (f", {workers} workers" if workers else "") + (f", scheduler {scheduler}" if scheduler else ""))
     try:
         table = run_sweep(sweep, out, executor=executor, workers=workers, scheduler=scheduler,
                           progress=progress, plots=study.data["outputs"]["plots"])
-    except ValueError as exc:  # for instance: out holds another sweep
+    except ValueError as exc:  # the output directory holds another sweep: a usage error
+        if not str(exc).startswith("out: "):
+            raise                # anything else is not the user's input: a traceback (exit 1)
         raise StudyError(str(exc)) from None
     _write_atomic(out / "study.toml", study.to_toml())
     src = _source(study)

@@ -320,6 +320,17 @@ def test_sweep_tiny_grid_and_resume(tmp_path, capsys):
     pd.testing.assert_frame_equal(pd.read_csv(out / "sweep.csv"), table)
 
 
+def test_sweep_outputs_sensitivities_give_elasticity_columns(tmp_path):
+    """`[outputs] sensitivities = true` is honoured by a sweep as by a single strike (it was
+    silently ignored: only `[sweep] sensitivities` worked)."""
+    pytest.importorskip("ocp.sweep")
+    f = write(tmp_path, SWEEP.replace("plots = false", "plots = false\nsensitivities = true"))
+    out = tmp_path / "sw"
+    assert main(["sweep", str(f), "--out", str(out), "--quiet"]) == 0
+    cols = pd.read_csv(out / "sweep.csv").columns
+    assert "elasticity[tau_max.shoulder]" in cols and "elasticity[chain.forearm_hand.mass_kg]" in cols
+
+
 def test_sweep_scheduler_needs_dask_executor(tmp_path, capsys):
     pytest.importorskip("ocp.sweep")
     f = write(tmp_path, SWEEP)
