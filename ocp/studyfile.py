@@ -1077,10 +1077,12 @@ class Study:
                     if extra or len(vals) != 3:
                         self.fail("sweep", f"grid.{name}", "a range is {start = ..., stop = ..., "
                                   f"num = ...}} (num >= 2 values, stop included), got {vals!r}")
-                    try:
-                        _num()(vals["start"]), _num()(vals["stop"]), _num(2, integer=True)(vals["num"])
-                    except _Bad as exc:
-                        self.fail("sweep", f"grid.{name}", str(exc))
+                    for key, check in (("start", _num()), ("stop", _num()),
+                                       ("num", _num(2, integer=True))):
+                        try:
+                            check(vals[key])
+                        except _Bad as exc:
+                            self.fail("sweep", f"grid.{name}.{key}", str(exc))
                     vals = [float(v) for v in np.linspace(vals["start"], vals["stop"], vals["num"])]
                 try:
                     _nums()(vals)
@@ -1105,11 +1107,20 @@ class Study:
             from .parameters import parameter_names, set_parameter
         except ImportError:  # the parameters module is not installed: names are checked by the sweep
             return axes, points
+        from .parameters import get_parameter
+
         known = parameter_names(base)
         for nm in names:
             if nm not in known:
+                try:  # the parameters module's message: a close name, or why this problem lacks it
+                    get_parameter(base, nm)
+                    why = ""
+                except (ValueError, KeyError) as exc:
+                    why = str(exc.args[0] if exc.args else exc).split("; this problem's parameters")[0]
+                    why = why.replace(f"unknown parameter {nm!r}", "").strip()
                 self.fail("sweep", ("grid." if axes is not None else "points.") + nm,
-                          f"unknown parameter for this problem; its parameters: {', '.join(known)}")
+                          "unknown parameter for this problem" + (f" {why}" if why else "")
+                          + f"; its parameters: {', '.join(known)}")
         for pt in (points or [{k: v[0] for k, v in axes.items()}, {k: v[-1] for k, v in axes.items()}]):
             prob = base
             for k, v in pt.items():

@@ -198,6 +198,8 @@ def test_sweep_messages():
     assert "[sweep] grid: give grid" in msg and "exactly one" in msg
     msg = error(sw + '[sweep]\ngrid = {"tau_max.elbow" = ["a"]}\n')
     assert "[sweep] grid.tau_max.elbow: expected a list of numbers" in msg
+    msg = error(sw + '[sweep]\ngrid = {"tau_max.elbow" = {start = 0.0, stop = 3.0, num = 0}}\n')
+    assert "[sweep] grid.tau_max.elbow.num: must be >= 2" in msg  # the key named
 
 
 def test_sweep_names_checked_against_the_problem():
@@ -206,6 +208,10 @@ def test_sweep_names_checked_against_the_problem():
     msg = error(sw + '[sweep]\ngrid = {"tau_max.knee" = [1.0, 2.0]}\n')
     assert "[sweep] grid.tau_max.knee: unknown parameter for this problem" in msg
     assert "tau_max.elbow" in msg  # lists what this problem has
+    msg = error(sw + '[sweep]\ngrid = {"tau_max.elbw" = [1.0, 2.0]}\n')
+    assert "(did you mean 'tau_max.elbow'" in msg  # a typo: the close name suggested
+    msg = error(sw + '[sweep]\ngrid = {"actuators.elbow.strength" = [1.0, 2.0]}\n')
+    assert "this problem has ideal torque limits, not actuators" in msg
 
 
 # -- what a file builds ----------------------------------------------------------------------
