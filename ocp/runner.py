@@ -348,9 +348,10 @@ def _run_strikes(study: Study, out: Path, *, quick, workers, progress, say, **_)
     first = next(iter(problems.values()))
     ocp = StrikeOCP(n_segments=first.n, N=base["N"], roots=base["roots"], degree=base["degree"],
                     actuators=first.actuators)
-    workers = workers or base.get("workers") or default_workers(study, quick)
+    chosen = workers or base.get("workers")  # --workers, then [search] workers
+    workers = chosen or default_workers(study, quick)
     say(f"  {workers} worker process{'es' if workers > 1 else ''}"
-        + (" (the machine's cores; --workers N to change)" if not base.get("workers") else ""))
+        + (" (the machine's cores; --workers N to change)" if not chosen else ""))
     pool = WorkerPool(ocp, workers) if workers > 1 else None
     seeds = {}
     results = {}
@@ -611,7 +612,8 @@ def _run_sweep(study: Study, out: Path, *, quick, workers, executor, scheduler, 
     sweep = Sweep(base=study.problem(), axes=axes, points=points, N=s["N"], degree=s["degree"],
                   n_starts=s["n_starts"], n_screen=s["n_screen"], n_verify=s["n_verify"], seed=s["seed"],
                   verify=VerifyOptions(tol=s["verify_tol"], max_N=s["max_N"]),
-                  sensitivities=bool(sw["sensitivities"] or study.data["outputs"]["sensitivities"]))
+                  sensitivities=bool(sw["sensitivities"] or study.data["outputs"]["sensitivities"]),
+                  continued_starts=sw.get("continued_starts"), chunk_size=sw["chunk_size"])
     n_pts = len(points) if points is not None else int(np.prod([len(v) for v in axes.values()]))
     say(f"  sweep of {n_pts} points, executor {executor}"
         + (f", {workers} workers" if workers else "") + (f", scheduler {scheduler}" if scheduler else ""))

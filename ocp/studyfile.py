@@ -456,6 +456,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "scheduler": Key(_str, "-", "address of an existing Dask scheduler (tcp://host:port); implies "
                          "executor dask; overridden by --scheduler"),
         "sensitivities": Key(_bool, "-", "add elasticity columns to the table", False),
+        "continued_starts": Key(_num(1, integer=True), "-", "seeded starts of a point continued "
+                                "from its neighbours' optima (besides those warm starts; default "
+                                "max(2, n_starts // 4)); n_starts gives every point the full "
+                                "search, for strongly multimodal problems"),
+        "chunk_size": Key(_num(1, integer=True), "-", "points per chunk (the unit of work of a "
+                          "worker; the first point of a chunk gets the full search)", 8),
     },
 }
 _SCENARIO_SEARCH_QUICK = dict(SCHEMA["scenarios.search"])
