@@ -74,8 +74,10 @@ RELEASE_ALPHA_MAX = math.pi    # rad: the upper arm has not passed the forward h
 DIRECTION = (1.0, 0.0)         # forward horizontal
 
 DEFAULTS = {
-    "full": dict(paper=dict(N=40, n_starts=8, n_screen=200, chunk_size=8, max_N=320),
-                 human=dict(N=24, n_starts=4, n_screen=60, chunk_size=4, max_N=120),
+    # continued_starts = n_starts: the full seeded search at every point besides the warm
+    # starts (a reduced one can miss a strategy switch between neighbours)
+    "full": dict(paper=dict(N=40, n_starts=8, n_screen=200, chunk_size=8, max_N=320, continued_starts=8),
+                 human=dict(N=24, n_starts=4, n_screen=60, chunk_size=4, max_N=120, continued_starts=4),
                  paper_elbow=16, paper_mass=13, human_strength=8, human_mass=5),
     "quick": dict(paper=dict(N=20, n_starts=2, n_screen=0, chunk_size=2, max_N=80),
                   human=dict(N=16, n_starts=2, n_screen=0, chunk_size=2, max_N=64),
