@@ -22,8 +22,9 @@ run: $(STAMP)
 	@if [ -f studies/human_strike.py ]; then MPLBACKEND=Agg $(PY) studies/human_strike.py; fi
 	@if [ -f studies/sweeps.py ]; then MPLBACKEND=Agg $(PY) studies/sweeps.py; fi
 
+# --dist loadfile: a test file's module-scoped fixtures (the studies' --quick runs) run once
 test: $(STAMP)
-	MPLBACKEND=Agg $(PY) -m pytest -n auto
+	MPLBACKEND=Agg $(PY) -m pytest -n auto --dist loadfile
 
 bench: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[bench]'
