@@ -23,6 +23,7 @@ See docs/cli.md and docs/study_files.md.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import os
@@ -352,10 +353,10 @@ def _run_strikes(study: Study, out: Path, *, quick, workers, progress, say, **_)
     workers = chosen or default_workers(study, quick)
     say(f"  {workers} worker process{'es' if workers > 1 else ''}"
         + (" (the machine's cores; --workers N to change)" if not chosen else ""))
-    pool = WorkerPool(ocp, workers) if workers > 1 else None
     seeds = {}
     results = {}
-    try:
+    # the pool's context stops its workers at once on Ctrl-C, SIGTERM or an error
+    with (WorkerPool(ocp, workers) if workers > 1 else contextlib.nullcontext()) as pool:
         if study.kind == "optimal":
             s = base
             verify = VerifyOptions(tol=s["verify_tol"], max_N=s["max_N"])
@@ -392,12 +393,6 @@ def _run_strikes(study: Study, out: Path, *, quick, workers, progress, say, **_)
                 say(f"  {r['name']:<22} {res.speed_final:7.3f} m/s  {res.status}  N = {res.N}  "
                     f"t_f = {res.horizon:.4f} s")
                 results[r["name"]] = res
-    except BaseException:  # Ctrl-C, SIGTERM, errors: stop the workers at once
-        if pool is not None:
-            pool.terminate()
-        raise
-    if pool is not None:
-        pool.close()
     sens, sens_skipped = {}, {}
     if study.data["outputs"]["sensitivities"]:
         from .sensitivity import sensitivities

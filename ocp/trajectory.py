@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from .actuation import joint_matrix, torque_names
-from .dynamics import dynamics_for
+from .dynamics import dynamics_for, point_kinematics, point_selector
 from .model import Chain
 
 __all__ = ["Trajectory", "CONTRACT_COLUMNS"]
@@ -111,20 +111,17 @@ class Trajectory:
         return np.linalg.norm(self.kin["hand_vel"], axis=1)
 
     def point_speed(self, name: str) -> np.ndarray:
-        """Speed of the chain's point mass ``name`` (a ball in the hand...), m/s.
-
-        The point sits at ``distance`` along its segment k: its velocity is the velocity of
-        segment k's proximal joint plus ``distance q_k' (sin q_k, cos q_k)`` (the segment's
-        direction is ``(-cos q_k, sin q_k)``)."""
+        """Speed of the chain's point mass ``name`` (a ball in the hand...), m/s, from
+        :func:`ocp.dynamics.point_kinematics`."""
         pms = {pm.name: pm for pm in self.chain.point_masses}
         if name not in pms:
             raise ValueError(f"point: {name!r} is not a point mass of the chain; its point masses: "
                              f"{sorted(pms)}")
-        pm = pms[name]
-        k, L = pm.segment, self.chain.lengths
-        turn = np.stack([np.sin(self.q), np.cos(self.q)], axis=-1) * self.qd[..., None]  # (t, n, 2)
-        vel = np.einsum("i,tid->td", L[:k], turn[:, :k]) + pm.distance * turn[:, k]
-        return np.linalg.norm(vel, axis=1)
+        pm, n = pms[name], self.chain.n
+        f = point_kinematics(n).map(len(self.t))
+        _, vel = f(self.q.T, self.qd.T, self.chain.param_vector(), point_selector(n, pm.segment),
+                   pm.distance)
+        return np.linalg.norm(np.asarray(vel), axis=0)
 
     @property
     def energy(self) -> np.ndarray:
