@@ -447,7 +447,9 @@ def test_signal_during_a_run_exits_at_once_and_writes_nothing(tmp_path, signame,
         time.sleep(1.0)  # inside IPOPT by now
         p.send_signal(getattr(signal, signame))
         t0 = time.perf_counter()
-        assert p.wait(timeout=30) == code
+        rc = p.wait(timeout=30)
+        err.flush()
+        assert rc == code, (tmp_path / "stderr.txt").read_text()[-3000:]  # what went wrong
         # a few seconds at most (the solve being interrupted stops at IPOPT's next check)
         assert time.perf_counter() - t0 < 10
     finally:
