@@ -72,6 +72,7 @@ class _InterruptGuard:
         self._previous = {}
         self._armed = False
         self._trace = self._profile = None
+        self._received: BaseException | None = None  # the signal's exception, once raised
 
     def __enter__(self):
         if threading.current_thread() is not threading.main_thread():
@@ -83,10 +84,15 @@ class _InterruptGuard:
                 signal.signal(sig, self._wrap(prev))
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, exc_type, exc, tb):
         self._disarm()
         for sig, prev in self._previous.items():
             signal.signal(sig, prev)
+        got = self._received
+        if got is not None and exc is not None and not isinstance(exc, type(got)):
+            # the interrupt came back as another error (CasADi wraps what a callback raised
+            # in a RuntimeError): it is still the interrupt
+            raise type(got)() from exc
         return False
 
     def _disarm(self):
@@ -100,6 +106,7 @@ class _InterruptGuard:
             try:
                 previous(signum, frame)
             except BaseException as exc:
+                self._received = exc
                 self._arm(exc, sys._getframe())
                 raise
         return handler

@@ -397,6 +397,29 @@ def test_ctrl_c_inside_ipopt_is_not_swallowed():
     assert (sys.gettrace(), sys.getprofile()) == before  # the guard's trace and profile are gone
 
 
+def test_interrupt_wrapped_in_another_error_is_still_the_interrupt():
+    """CasADi turns an exception a Python callback raised into a RuntimeError: after a Ctrl-C
+    the guard reports the interrupt (exit 130), not an unexpected error (exit 1)."""
+    import signal
+
+    from ocp.cli import _InterruptGuard
+
+    def casadi_like():
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(10 ** 7):
+                sum(range(10))
+        except KeyboardInterrupt as exc:
+            raise RuntimeError("Error in Function::call: KeyboardInterrupt") from exc
+
+    with pytest.raises(KeyboardInterrupt):
+        with _InterruptGuard():
+            casadi_like()
+    with pytest.raises(RuntimeError, match="no signal"):  # other errors are left alone
+        with _InterruptGuard():
+            raise RuntimeError("no signal")
+
+
 def test_interrupt_guard_raises_once():
     """An interrupt that propagates normally is not raised a second time in the cleanup code
     that handles it (a finally block calling Python functions)."""
