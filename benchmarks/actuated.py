@@ -46,8 +46,8 @@ import numpy as np  # noqa: E402
 
 from ocp.actuators import default_arm_actuators  # noqa: E402
 from ocp.model import de_leva_arm, human_rom, paper_arm  # noqa: E402
-from ocp.problem import StrikeProblem  # noqa: E402
-from ocp.strike import StrikeOCP  # noqa: E402
+from ocp.optimal.problem import StrikeProblem  # noqa: E402
+from ocp.optimal.strike import StrikeOCP  # noqa: E402
 
 N = 50
 HORIZON = 0.25  # s, the muscle-driven strikes' fixed final time

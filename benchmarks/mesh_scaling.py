@@ -29,9 +29,9 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _here]
 import numpy as np  # noqa: E402
 
 from ocp.model import paper_arm  # noqa: E402
-from ocp.problem import StrikeProblem  # noqa: E402
-from ocp.simulate import simulate  # noqa: E402
-from ocp.strike import StrikeOCP  # noqa: E402
+from ocp.optimal.problem import StrikeProblem  # noqa: E402
+from ocp.optimal.strike import StrikeOCP  # noqa: E402
+from ocp.simulate.forward import simulate  # noqa: E402
 
 MESHES = (25, 50, 100, 200, 400)
 

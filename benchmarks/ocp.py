@@ -6,7 +6,7 @@ simulation of the free strike's torques, N = 50 intervals, Radau collocation of
 degree 3, IPOPT with exact Hessian and the same tolerances, the same
 angular-velocity bound (400 rad/s) on both.
 
-Ours: the implicit (Lagrange-residual) transcription of ``ocp.strike``.
+Ours: the implicit (Lagrange-residual) transcription of ``ocp.optimal.strike``.
 rockit (``rockit-meco``, the CasADi-based OCP toolkit, from the ``bench``
 extra): the same problem written with its ``DirectCollocation`` method and the
 explicit forward dynamics from the same CasADi functions.
@@ -29,11 +29,11 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _here]
 import casadi as ca  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ocp.dynamics import symbolic_dynamics  # noqa: E402
 from ocp.model import paper_arm  # noqa: E402
-from ocp.problem import StrikeProblem  # noqa: E402
-from ocp.simulate import simulate  # noqa: E402
-from ocp.strike import StrikeOCP  # noqa: E402
+from ocp.model.dynamics import symbolic_dynamics  # noqa: E402
+from ocp.optimal.problem import StrikeProblem  # noqa: E402
+from ocp.optimal.strike import StrikeOCP  # noqa: E402
+from ocp.simulate.forward import simulate  # noqa: E402
 
 N, RATE = 50, 400.0
 chain = paper_arm()

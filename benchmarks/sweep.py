@@ -34,11 +34,11 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _here]
 import numpy as np  # noqa: E402
 
 from ocp.model import paper_arm  # noqa: E402
-from ocp.scenarios import PAPER_X0, canonical_scenarios  # noqa: E402
-from ocp.search import multistart, seed_sequence  # noqa: E402
-from ocp.simulate import simulate  # noqa: E402
-from ocp.strike import StrikeOCP, VerifyOptions  # noqa: E402
+from ocp.optimal.search import multistart, seed_sequence  # noqa: E402
+from ocp.optimal.strike import StrikeOCP, VerifyOptions  # noqa: E402
+from ocp.simulate.forward import simulate  # noqa: E402
 from ocp.sweep import Sweep, run_sweep  # noqa: E402
+from ocp.tasks.scenarios import PAPER_X0, canonical_scenarios  # noqa: E402
 
 SCENARIO = "opt_elbow_15_rom"
 SETTINGS = dict(N=40, degree=3, n_starts=8, n_screen=200, seed=0, n_verify=4)

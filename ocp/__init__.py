@@ -15,15 +15,15 @@ strike -> search -> continuation -> analysis -> plotting; see docs/index.md.
 
 from importlib import metadata as _metadata
 
-from .analysis import energy_budget, energy_flow, induced_accelerations, strike_metrics
-from .continuation import solve_family
-from .model import Chain, Segment, de_leva_arm, paper_arm
-from .problem import StrikeProblem
-from .results import SearchSummary, StrikeResult, Verification
-from .search import WorkerPool, multistart
-from .simulate import simulate
-from .strike import StrikeOCP, VerifyOptions
-from .trajectory import Trajectory
+from ocp.analysis import energy_budget, energy_flow, induced_accelerations, strike_metrics
+from ocp.model import Chain, Segment, de_leva_arm, paper_arm
+from ocp.optimal.continuation import solve_family
+from ocp.optimal.problem import StrikeProblem
+from ocp.optimal.results import SearchSummary, StrikeResult, Verification
+from ocp.optimal.search import WorkerPool, multistart
+from ocp.optimal.strike import StrikeOCP, VerifyOptions
+from ocp.simulate.forward import simulate
+from ocp.simulate.trajectory import Trajectory
 
 __all__ = [
     "Chain", "Segment", "paper_arm", "de_leva_arm", "simulate", "Trajectory",

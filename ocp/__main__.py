@@ -1,7 +1,7 @@
-"""``python -m ocp``: the ``ocp`` command (see :mod:`ocp.cli`)."""
+"""``python -m ocp``: the ``ocp`` command (see :mod:`ocp.run.cli`)."""
 
 import sys
 
-from .cli import main
+from ocp.run.cli import main
 
 sys.exit(main())

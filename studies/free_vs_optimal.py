@@ -44,18 +44,21 @@ from ocp.analysis import (
     induced_accelerations,
     strike_metrics,
 )
-from ocp.continuation import solve_family
-from ocp.dynamics import dynamics_for
-from ocp.io import atomic_output_dir, check_writable, default_output, run_study, versions, write_json
-from ocp.model import paper_arm
-from ocp.plotting import (
+from ocp.figures.plotting import (
     interaction_figure,
     overlay_histories,
     speed_bars,
     stick_figures_side_by_side,
     torque_histories,
 )
-from ocp.scenarios import (
+from ocp.io import atomic_output_dir, check_writable, default_output, run_study, versions, write_json
+from ocp.model import paper_arm
+from ocp.model.dynamics import dynamics_for
+from ocp.optimal.continuation import solve_family
+from ocp.optimal.search import WorkerPool, multistart, seed_sequence
+from ocp.optimal.strike import StrikeOCP, VerifyOptions
+from ocp.simulate.forward import simulate
+from ocp.tasks.scenarios import (
     ELBOW_LEVELS,
     PAPER_X0,
     ROM_RANGE,
@@ -63,9 +66,6 @@ from ocp.scenarios import (
     canonical_scenarios,
     continuation_plan,
 )
-from ocp.search import WorkerPool, multistart, seed_sequence
-from ocp.simulate import simulate
-from ocp.strike import StrikeOCP, VerifyOptions
 
 ROOT = Path(__file__).resolve().parents[1]
 RATE_LIMIT = 400.0  # rad/s: never binding at the verified optima (checked per row)

@@ -56,7 +56,6 @@ import pandas as pd
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
-from ocp.actuation import joint_names
 from ocp.actuators import (
     DEFAULT_PARAMETERS,
     ArmActuators,
@@ -66,16 +65,17 @@ from ocp.actuators import (
     default_arm_actuators,
 )
 from ocp.analysis import deceleration_causes, energy_budget, energy_flow, strike_metrics
-from ocp.dynamics import dynamics_for
-from ocp.inputs import Piecewise
+from ocp.figures.plotting import torque_histories
 from ocp.io import atomic_output_dir, check_writable, default_output, run_study, versions, write_json
 from ocp.model import DE_LEVA_REFERENCE, Chain, PointMass, Segment, de_leva_arm, human_rom
-from ocp.plotting import torque_histories
-from ocp.problem import StrikeProblem
-from ocp.search import WorkerPool, multistart, seed_sequence
-from ocp.simulate import simulate
-from ocp.strike import StrikeOCP, VerifyOptions
-from ocp.trajectory import Trajectory
+from ocp.model.conventions import joint_names
+from ocp.model.dynamics import dynamics_for
+from ocp.optimal.problem import StrikeProblem
+from ocp.optimal.search import WorkerPool, multistart, seed_sequence
+from ocp.optimal.strike import StrikeOCP, VerifyOptions
+from ocp.simulate.forward import simulate
+from ocp.simulate.inputs import Piecewise
+from ocp.simulate.trajectory import Trajectory
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = "human_strike"

@@ -29,10 +29,10 @@ matplotlib.use("Agg")  # headless: the study writes PNG files
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np
 
-from ocp.dynamics import dynamics_for
+from ocp.figures.plotting import joint_angle_long, paper_fig3, stick_figure
 from ocp.io import atomic_output_dir, check_writable, default_output, run_study, versions, write_json
-from ocp.paper import READINGS, RTOL, TAU, run_case
-from ocp.plotting import joint_angle_long, paper_fig3, stick_figure
+from ocp.model.dynamics import dynamics_for
+from ocp.tasks.paper import READINGS, RTOL, TAU, run_case
 
 ROOT = Path(__file__).resolve().parents[1]
 def _fmt_extrema(ex, k=8):

@@ -55,12 +55,12 @@ from ocp.io import (  # noqa: E402
     write_json,
 )
 from ocp.model import de_leva_arm, human_rom, paper_arm  # noqa: E402
-from ocp.parameters import get_parameter, parameter_unit  # noqa: E402
-from ocp.problem import StrikeProblem  # noqa: E402
-from ocp.scenarios import canonical_scenarios  # noqa: E402
-from ocp.simulate import simulate  # noqa: E402
-from ocp.strike import VerifyOptions  # noqa: E402
+from ocp.optimal.parameters import get_parameter, parameter_unit  # noqa: E402
+from ocp.optimal.problem import StrikeProblem  # noqa: E402
+from ocp.optimal.strike import VerifyOptions  # noqa: E402
+from ocp.simulate.forward import simulate  # noqa: E402
 from ocp.sweep import Sweep, run_sweep  # noqa: E402
+from ocp.tasks.scenarios import canonical_scenarios  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = "sweeps"

@@ -9,7 +9,6 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ocp.actuation import joint_matrix
 from ocp.actuators import (
     ACT_SMOOTHING,
     DEFAULT_PARAMETERS,
@@ -31,8 +30,9 @@ from ocp.actuators import (
     fv_max_error,
     joint_coordinates_function,
 )
-from ocp.dynamics import dynamics_for
 from ocp.model import HUMAN_ROM_DEG, de_leva_arm, human_rom, paper_arm
+from ocp.model.conventions import joint_matrix
+from ocp.model.dynamics import dynamics_for
 
 RNG_SEED = 20260521
 ROOT = Path(__file__).resolve().parents[1]
@@ -576,7 +576,7 @@ def test_forward_simulation_with_activation_dynamics_balances_energy():
     the ODE, so only integration error remains). Also checks the strike: shoulder flexors and
     elbow extensors excited from rest extend the elbow (alpha - beta falls) and swing alpha up.
     """
-    from ocp.dynamics import symbolic_dynamics
+    from ocp.model.dynamics import symbolic_dynamics
 
     chain = paper_arm()
     acts = default_arm_actuators()
@@ -740,12 +740,12 @@ def test_default_arm_actuators_for_two_and_three_segments():
 
 def test_three_segment_forward_simulation_with_all_muscles():
     """All six generators of the three-segment de Leva arm excited (agonists of the strike fully,
-    antagonists at 0.2) from rest, through ocp.simulate.simulate: it runs, each activation follows
+    antagonists at 0.2) from rest, through ocp.simulate.forward.simulate: it runs, each activation follows
     its excitation (a' > 0, within [0, 1], approaching u), the work-energy balance holds to
     1e-8 of the work (CVODES at 1e-10; the work is a state of the ODE, so only integration error
     remains), and the strike goes as the labels say: the shoulder extends (q1 up), the elbow
     extends (q1 - q2 down) and, supinated, the wrist extends (q2 - q3 down)."""
-    from ocp.simulate import simulate
+    from ocp.simulate.forward import simulate
 
     chain = de_leva_arm(segments=3)
     act = default_arm_actuators(segments=3)

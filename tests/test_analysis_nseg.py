@@ -22,7 +22,7 @@ import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 from reference import chain_bias, chain_energy, chain_mass_matrix, chain_points  # noqa: E402
 
-from ocp import plotting  # noqa: E402
+from ocp.figures import plotting  # noqa: E402
 from ocp.analysis import (  # noqa: E402
     deceleration_causes,
     energy_budget,
@@ -30,10 +30,10 @@ from ocp.analysis import (  # noqa: E402
     induced_accelerations,
     strike_metrics,
 )
-from ocp.dynamics import dynamics_for  # noqa: E402
 from ocp.model import Chain, Segment, de_leva_arm, paper_arm  # noqa: E402
-from ocp.simulate import simulate  # noqa: E402
-from ocp.trajectory import Trajectory  # noqa: E402
+from ocp.model.dynamics import dynamics_for  # noqa: E402
+from ocp.simulate.forward import simulate  # noqa: E402
+from ocp.simulate.trajectory import Trajectory  # noqa: E402
 
 G_VEC = lambda g: np.array([0.0, -g])  # noqa: E731 - gravity acts along -y
 
@@ -55,7 +55,7 @@ def torque_np(t):
 
 
 def joint_to_generalised(tau):
-    """Q_i = tau_i - tau_{i+1} (tau_{n+1} = 0), written out without ocp.actuation."""
+    """Q_i = tau_i - tau_{i+1} (tau_{n+1} = 0), written out without ocp.model.conventions."""
     Q = np.array(tau, dtype=float)
     Q[..., :-1] -= tau[..., 1:]
     return Q

@@ -1,4 +1,4 @@
-"""Animations of strikes (ocp.animate): frames, timing, geometry, sources and errors."""
+"""Animations of strikes (ocp.figures.animate): frames, timing, geometry, sources and errors."""
 
 import json
 import os
@@ -10,7 +10,7 @@ import pytest
 from PIL import Image
 
 from ocp import de_leva_arm, paper_arm, simulate
-from ocp.animate import (
+from ocp.figures.animate import (
     HAND_COLOUR,
     POINT_COLOUR,
     TRAIL_COLOUR,

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ocp.cli import EXIT_CODES, main
+from ocp.run.cli import EXIT_CODES, main
 from ocp.studyfile import dump_toml, load_study, loads_study
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -205,7 +205,7 @@ def test_default_out_is_under_the_current_directory(tmp_path, monkeypatch):
 
 # -- the examples reproduce the scripts ------------------------------------------------------------
 def test_paper_forward_example_reproduces_the_script(tmp_path):
-    from ocp.paper import run_case
+    from ocp.tasks.paper import run_case
 
     out = tmp_path / "pf"
     assert main(["run", str(ROOT / "examples" / "paper_forward.toml"), "--out", str(out), "-q"]) == 0
@@ -231,11 +231,11 @@ def test_free_vs_optimal_quick_subset_matches_the_script(tmp_path):
     --quick mode, against the script's own code path (solve_family, solve_contact) with its
     --quick settings and seeds; the full file's problems, nesting and settings are compared
     exactly in test_studyfile.py."""
-    from ocp.continuation import solve_family
     from ocp.model import paper_arm
-    from ocp.scenarios import canonical_scenarios
-    from ocp.search import seed_sequence
-    from ocp.strike import StrikeOCP, VerifyOptions
+    from ocp.optimal.continuation import solve_family
+    from ocp.optimal.search import seed_sequence
+    from ocp.optimal.strike import StrikeOCP, VerifyOptions
+    from ocp.tasks.scenarios import canonical_scenarios
 
     raw = tomllib.loads((ROOT / "examples" / "free_vs_optimal.toml").read_text())
     keep = ["opt_free_elbow_rom", "opt_elbow_5_rom", "contact_elbow_15_rom"]
@@ -347,14 +347,14 @@ def test_animate_bad_paths(tmp_path, capsys):
     txt = write(tmp_path, "hello", "notes.txt")
     assert main(["animate", str(txt)]) == 2
     assert "expected a trajectory CSV" in capsys.readouterr().err
-    pytest.importorskip("ocp.animate")
+    pytest.importorskip("ocp.figures.animate")
     bad = write(tmp_path, "a,b\n1,2\n", "table.csv")
     assert main(["animate", str(bad), "--format", "gif"]) == 2
     assert "ocp animate: error:" in capsys.readouterr().err
 
 
 def test_animate_a_run(tiny_run, tmp_path, capsys):
-    pytest.importorskip("ocp.animate")
+    pytest.importorskip("ocp.figures.animate")
     _, _, out = tiny_run
     gif = tmp_path / "tiny.gif"
     assert main(["animate", str(out / "trajectories" / "tiny.csv"), "--out", str(gif), "--format",
@@ -382,7 +382,7 @@ def test_ctrl_c_inside_ipopt_is_not_swallowed():
     import signal
     import threading
 
-    from ocp.cli import _InterruptGuard
+    from ocp.run.cli import _InterruptGuard
 
     solver, statuses, before = _long_ipopt(), [], (sys.gettrace(), sys.getprofile())
     timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
@@ -402,7 +402,7 @@ def test_interrupt_wrapped_in_another_error_is_still_the_interrupt():
     the guard reports the interrupt (exit 130), not an unexpected error (exit 1)."""
     import signal
 
-    from ocp.cli import _InterruptGuard
+    from ocp.run.cli import _InterruptGuard
 
     def casadi_like():
         try:
@@ -425,7 +425,7 @@ def test_interrupt_guard_raises_once():
     that handles it (a finally block calling Python functions)."""
     import signal
 
-    from ocp.cli import _InterruptGuard
+    from ocp.run.cli import _InterruptGuard
 
     done = []
 
@@ -486,7 +486,7 @@ def test_signal_during_a_run_exits_at_once_and_writes_nothing(tmp_path, signame,
 
 # -- sensitivities, workers, animations, notes in the report ---------------------------------------
 def test_sensitivities_written_and_reported(tmp_path, capsys):
-    pytest.importorskip("ocp.sensitivity")
+    pytest.importorskip("ocp.optimal.sensitivity")
     f = write(tmp_path, TINY.replace("dpi = 40", "dpi = 40\nsensitivities = true\nplots = false"))
     out = tmp_path / "o"
     assert main(["run", str(f), "--quick", "--out", str(out), "--quiet"]) == 0
@@ -502,10 +502,10 @@ def test_sensitivities_written_and_reported(tmp_path, capsys):
 
 
 def test_failed_sensitivities_are_skipped_and_said(tmp_path, capsys, monkeypatch):
-    """ocp.sensitivity.sensitivities raises ValueError when its re-solve fails or lands on another
+    """ocp.optimal.sensitivity.sensitivities raises ValueError when its re-solve fails or lands on another
     optimum: the run goes on without that strike's sensitivities and says why (it aborted the
     whole study with a traceback)."""
-    sens = pytest.importorskip("ocp.sensitivity")
+    sens = pytest.importorskip("ocp.optimal.sensitivity")
 
     def refuse(ocp, result, names=None):
         raise ValueError("result: the re-solve for the multipliers moved to another optimum (test)")
@@ -524,7 +524,7 @@ def test_failed_sensitivities_are_skipped_and_said(tmp_path, capsys, monkeypatch
 
 
 def test_default_workers_use_the_machine_up_to_the_starts(monkeypatch):
-    from ocp.runner import default_workers
+    from ocp.run.runner import default_workers
 
     study = loads_study(TINY)  # n_starts = 2
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: set(range(8)), raising=False)
@@ -540,14 +540,14 @@ def test_workers_used_are_recorded(tiny_run):
     import json
 
     _, _, out = tiny_run
-    from ocp.runner import default_workers
+    from ocp.run.runner import default_workers
 
     summary = json.loads((out / "summary.json").read_text())
     assert summary["workers"] == default_workers(loads_study(TINY), quick=True)
 
 
 def test_animation_in_a_run_reports_its_final_path(tmp_path, capsys):
-    pytest.importorskip("ocp.animate")
+    pytest.importorskip("ocp.figures.animate")
     f = write(tmp_path, TINY.replace('kind = "optimal"', 'kind = "forward"').split("[actuators]")[0]
               + "[simulation]\ntorque_Nm = [30.0, 0.0]\nduration_s = 0.05\nevents = []\n"
               + "[outputs]\nplots = false\nanimation = true\n")

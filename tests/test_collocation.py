@@ -4,12 +4,12 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ocp.collocation import scheme
 from ocp.model import paper_arm
-from ocp.problem import StrikeProblem
-from ocp.simulate import simulate
-from ocp.strike import StrikeOCP
-from ocp.transcription import DirectCollocation, OCPFunctions
+from ocp.optimal.collocation import scheme
+from ocp.optimal.problem import StrikeProblem
+from ocp.optimal.strike import StrikeOCP
+from ocp.optimal.transcription import DirectCollocation, OCPFunctions
+from ocp.simulate.forward import simulate
 
 X0 = np.array([np.pi / 4, 0.0, 0.0, 0.0])
 

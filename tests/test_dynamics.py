@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from reference import arm_closed_form, chain_inverse_dynamics
 
-from ocp.dynamics import Dynamics, symbolic_dynamics
 from ocp.model import Chain, paper_arm
+from ocp.model.dynamics import Dynamics, symbolic_dynamics
 
 RNG_SEED = 20261214
 

@@ -17,15 +17,15 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from ocp import codegen
-from ocp.dynamics import Dynamics
 from ocp.model import Chain, Segment, paper_arm
-from ocp.simulate import simulate
+from ocp.model.dynamics import Dynamics
+from ocp.simulate.forward import simulate
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from reference import paper_rhs  # noqa: E402
 
-sim_mod = importlib.import_module("ocp.simulate")
-dyn_mod = importlib.import_module("ocp.dynamics")
+sim_mod = importlib.import_module("ocp.simulate.forward")
+dyn_mod = importlib.import_module("ocp.model.dynamics")
 needs_compiler = pytest.mark.skipif(not codegen.compilation_enabled(),
                                     reason="no C compiler (or OCP_COMPILE=0): nothing compiled to test")
 

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from ocp.inputs import Constant, Piecewise, TimeFunction, as_input
 from ocp.model import paper_arm
-from ocp.simulate import simulate
+from ocp.simulate.forward import simulate
+from ocp.simulate.inputs import Constant, Piecewise, TimeFunction, as_input
 
 Q0 = [np.pi / 4, 0.0]
 RTOL = 1e-10

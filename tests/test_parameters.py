@@ -1,4 +1,4 @@
-"""Named parameters of strike problems (ocp.parameters): names, values, units, errors."""
+"""Named parameters of strike problems (ocp.optimal.parameters): names, values, units, errors."""
 
 import numpy as np
 import pytest
@@ -6,7 +6,7 @@ import pytest
 from ocp import StrikeProblem, paper_arm
 from ocp.actuators import ArmActuators, IdealTorque, default_arm_actuators
 from ocp.model import Chain, PointMass, Segment, de_leva_arm
-from ocp.parameters import (
+from ocp.optimal.parameters import (
     ParameterError,
     get_parameter,
     parameter_names,

@@ -22,11 +22,11 @@ from reference import (
 )
 
 from ocp.analysis import energy_flow, induced_accelerations
-from ocp.dynamics import Dynamics
-from ocp.inputs import Piecewise
 from ocp.model import Chain, paper_arm
-from ocp.simulate import simulate
-from ocp.trajectory import Trajectory
+from ocp.model.dynamics import Dynamics
+from ocp.simulate.forward import simulate
+from ocp.simulate.inputs import Piecewise
+from ocp.simulate.trajectory import Trajectory
 
 SEED = 7_2026
 Q0 = [np.pi / 4, 0.0]
@@ -39,7 +39,7 @@ def arm_params(ch):
 
 
 def joint_to_generalised(tau):
-    """Q_i = tau_i - tau_{i+1} (tau_{n+1} = 0), written out without ocp.actuation."""
+    """Q_i = tau_i - tau_{i+1} (tau_{n+1} = 0), written out without ocp.model.conventions."""
     tau = np.asarray(tau, dtype=float)
     Q = tau.copy()
     Q[..., :-1] -= tau[..., 1:]

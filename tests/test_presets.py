@@ -20,8 +20,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ocp.dynamics import Dynamics, point_kinematics, point_selector
 from ocp.model import Chain, PointMass, Segment, de_leva_arm, human_rom, paper_arm
+from ocp.model.dynamics import Dynamics, point_kinematics, point_selector
 
 #: Same closed-form expressions, different operation order: see the module docstring.
 RTOL = 1e-10
@@ -493,7 +493,7 @@ def test_energy_flow_counts_a_ball_in_the_hand():
     with the lumped CM velocity, the balance and the sum both fail."""
     from ocp.analysis import energy_flow
     from ocp.model import Chain, PointMass, de_leva_arm
-    from ocp.simulate import simulate
+    from ocp.simulate.forward import simulate
 
     base = de_leva_arm()
     arm = Chain(base.segments, g=base.g,

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ocp import StrikeOCP, StrikeProblem, WorkerPool, multistart, paper_arm
-from ocp.search import distinct_optima, screen, seed_sequence, torque_profiles
+from ocp.optimal.search import distinct_optima, screen, seed_sequence, torque_profiles
 
 T = 0.356
 
@@ -162,7 +162,7 @@ def test_screened_pool_is_independent_of_the_starts(monkeypatch):
     """The screened pool comes from its own child stream: ranking it in its own order keeps
     its first profiles, and no 'random' profile (continuous levels: no chance equality)
     appears twice among the starts."""
-    import ocp.search as search
+    import ocp.optimal.search as search
 
     monkeypatch.setattr(search, "screen", lambda problem, profiles: -np.arange(len(profiles), dtype=float))
     prob = StrikeProblem(paper_arm(), horizon=T, tau_max=(30, 5))
@@ -185,7 +185,7 @@ def test_continuation_keeps_the_better_and_adopts_nested(small, monkeypatch):
     """improve_from never replaces the current optimum by a worse verified one; adopt_nested
     takes a nested problem's verified strike when it beats the search and is feasible,
     and refuses it when it violates the larger problem's ranges of motion."""
-    from ocp.continuation import adopt_nested, improve_from
+    from ocp.optimal.continuation import adopt_nested, improve_from
 
     prob = StrikeProblem(paper_arm(), horizon=T, tau_max=(30, 5))
     cur = multistart(small, prob, n_starts=2, seed=2)
@@ -211,7 +211,7 @@ def test_continuation_keeps_the_better_and_adopts_nested(small, monkeypatch):
 def test_family_down_pass_in_the_pool_equals_serial(small):
     """solve_family's down pass, run as independent chains in the pool's workers, gives the
     same results and starts tables as the serial pass (exactly: the same computations)."""
-    from ocp.continuation import _down_chains, solve_family
+    from ocp.optimal.continuation import _down_chains, solve_family
 
     base = StrikeProblem(paper_arm(), horizon=T, tau_max=(30, 0))
     problems = {f"e{e}{s}": base.replace(tau_max=(30, e), rom=(0.0, 2.6) if s else None)

@@ -23,8 +23,8 @@ import pytest
 from ocp import Chain, StrikeOCP, StrikeProblem, de_leva_arm, paper_arm
 from ocp.actuators import ArmActuators, default_arm_actuators
 from ocp.model import PointMass, human_rom
-from ocp.scenarios import canonical_scenarios
-from ocp.sensitivity import _warm, chain_jacobian, sensitivities, sensitivity_names
+from ocp.optimal.sensitivity import _warm, chain_jacobian, sensitivities, sensitivity_names
+from ocp.tasks.scenarios import canonical_scenarios
 
 T_STAR = 0.356114  # s, the paper's free strike straightens here (tests/test_paper_claims.py)
 TIGHT = {"tol": 1e-11, "acceptable_tol": 1e-9, "max_iter": 3000}
@@ -32,7 +32,7 @@ EL_TOL = 1e-6  # see the module docstring
 N = 20
 
 
-# -- independent perturbation of a problem (not through ocp.parameters) -----------------------
+# -- independent perturbation of a problem (not through ocp.optimal.parameters) -----------------------
 def perturbed(problem, name, value):
     ch, parts = problem.chain, name.split(".")
     if name == "chain.g_m_s2":
@@ -137,7 +137,7 @@ def test_chain_jacobian_matches_finite_differences_of_the_lumping():
 
 
 def _value(problem, name):
-    from ocp.parameters import get_parameter
+    from ocp.optimal.parameters import get_parameter
 
     return get_parameter(problem, name)
 

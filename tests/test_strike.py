@@ -14,7 +14,7 @@ from reference import arm_closed_form, paper_rhs
 from scipy.integrate import solve_ivp
 
 from ocp import StrikeOCP, StrikeProblem, VerifyOptions, paper_arm
-from ocp.simulate import simulate
+from ocp.simulate.forward import simulate
 
 X0 = np.array([np.pi / 4, 0.0, 0.0, 0.0])
 T_STAR = 0.356
@@ -237,7 +237,7 @@ def test_results_are_not_mutated(strike15):
 def test_contact_strike_reaches_target():
     """Free final time, hand at a target, arm straight: reached to 1e-6 m / rad, final time
     within its bounds, verified, at least as fast as the free strike (a feasible point)."""
-    from ocp.dynamics import dynamics_for
+    from ocp.model.dynamics import dynamics_for
 
     ch = paper_arm()
     free = simulate(ch, np.linspace(0, 0.5, 501), [30.0, 0.0], X0[:2], events=("straight",))

@@ -12,8 +12,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ocp.scenarios import canonical_scenarios
-from ocp.trajectory import CONTRACT_COLUMNS
+from ocp.simulate.trajectory import CONTRACT_COLUMNS
+from ocp.tasks.scenarios import canonical_scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO_COLUMNS = ["scenario", "tau_s_max", "tau_e_max", "rom", "horizon_s", "cm_speed_final",

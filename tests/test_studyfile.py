@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from ocp.model import PointMass, de_leva_arm, human_rom, paper_arm
-from ocp.problem import StrikeProblem
-from ocp.simulate import simulate
+from ocp.optimal.problem import StrikeProblem
+from ocp.simulate.forward import simulate
 from ocp.studyfile import QUICK_SEARCH, SCHEMA, StudyFileError, load_study, loads_study
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -203,7 +203,7 @@ def test_sweep_messages():
 
 
 def test_sweep_names_checked_against_the_problem():
-    pytest.importorskip("ocp.parameters")
+    pytest.importorskip("ocp.optimal.parameters")
     sw = BASE.replace('kind = "optimal"', 'kind = "sweep"')
     msg = error(sw + '[sweep]\ngrid = {"tau_max.knee" = [1.0, 2.0]}\n')
     assert "[sweep] grid.tau_max.knee: unknown parameter for this problem" in msg
@@ -347,7 +347,7 @@ def _script(name):
 
 def test_free_vs_optimal_file_is_the_scripts_study():
     """Same problems, continuation, seeds and search settings as studies/free_vs_optimal.py."""
-    from ocp.scenarios import canonical_scenarios, continuation_plan
+    from ocp.tasks.scenarios import canonical_scenarios, continuation_plan
 
     fvo = _script("free_vs_optimal")
     s = load_study(ROOT / "examples" / "free_vs_optimal.toml")
@@ -366,7 +366,7 @@ def test_free_vs_optimal_file_is_the_scripts_study():
     # the contact strike, as solve_contact builds it
     n = chain.n
     xs = probe.state_at(t_star)
-    from ocp.dynamics import dynamics_for
+    from ocp.model.dynamics import dynamics_for
 
     target = dynamics_for(chain).kinematics(xs[None, :n], xs[None, n:])["hand"][0]
     want = scen["contact_elbow_15_rom"].problem(chain, (0.5 * t_star, 1.5 * t_star), straight=True,
@@ -383,7 +383,7 @@ def test_free_vs_optimal_file_is_the_scripts_study():
 
 
 def test_paper_forward_file_is_the_papers_case():
-    from ocp.paper import EVENTS, READINGS, RTOL, TAU
+    from ocp.tasks.paper import EVENTS, READINGS, RTOL, TAU
 
     s = load_study(ROOT / "examples" / "paper_forward.toml")
     fs = s.forward_settings()

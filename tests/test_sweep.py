@@ -21,8 +21,8 @@ import pytest
 from ocp import paper_arm
 from ocp.analysis import energy_budget
 from ocp.io import StudyError
-from ocp.scenarios import canonical_scenarios
 from ocp.sweep import Sweep, run_sweep
+from ocp.tasks.scenarios import canonical_scenarios
 
 T_STAR = 0.3561142300819919  # the paper's first straight-arm instant, s (tests/test_paper_claims)
 ELBOW = (0.0, 5.0, 10.0, 15.0, 20.0, 25.0)
@@ -170,7 +170,7 @@ def test_table_contents(reference):
 
 def test_whip_share_matches_the_energy_budget_of_the_stored_trajectory(reference):
     out, table, _ = reference
-    from ocp.strike import StrikeOCP
+    from ocp.optimal.strike import StrikeOCP
 
     sw = make_sweep()
     # rebuild point 2's verified strike from its record: re-simulating the stored torques
@@ -294,7 +294,7 @@ def test_explicit_points_sweep(tmp_path):
 
 
 def test_sensitivities_add_one_elasticity_column_per_parameter(tmp_path):
-    sensitivity = pytest.importorskip("ocp.sensitivity")
+    sensitivity = pytest.importorskip("ocp.optimal.sensitivity")
     sw = make_sweep(axes={"tau_max.elbow": [5.0, 10.0]}, sensitivities=True)
     table = run_sweep(sw, tmp_path / "sens", executor="serial", progress=False, plots=False)
     names = sensitivity.sensitivity_names(sw.base)
@@ -375,14 +375,14 @@ def test_local_workers_exit_when_the_sweep_process_is_killed(tmp_path):
 _STOPPED = """
 import signal, sys
 signal.signal(signal.SIGINT, signal.default_int_handler)
-import ocp.runner
-from ocp.cli import main
+import ocp.run.runner
+from ocp.run.cli import main
 
 def run_study_file(*args, **kwargs):  # the sweep is stopped at once, as by the user
     signal.raise_signal(getattr(signal, sys.argv[1]))
     raise AssertionError("the signal did not stop the run")
 
-ocp.runner.run_study_file = run_study_file
+ocp.run.runner.run_study_file = run_study_file
 sys.exit(main(["sweep", sys.argv[2], "--out", sys.argv[3]]))
 """
 

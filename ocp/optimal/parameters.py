@@ -1,6 +1,6 @@
 """Named model, actuator and task parameters of a strike problem.
 
-A parameter of a :class:`~ocp.problem.StrikeProblem` is named by a dotted string, the one
+A parameter of a :class:`~ocp.optimal.problem.StrikeProblem` is named by a dotted string, the one
 convention of sweeps (:mod:`ocp.sweep`), study files and sensitivities:
 
 ``chain.<segment>.length_m | mass_kg | com_m | inertia_kgm2``
@@ -30,7 +30,7 @@ convention of sweeps (:mod:`ocp.sweep`), study files and sensitivities:
 :func:`set_parameter` and :func:`set_parameters` return a new, validated problem; bad
 values are refused with the parameter named. Example::
 
-    from ocp.parameters import parameter_names, set_parameter
+    from ocp.optimal.parameters import parameter_names, set_parameter
     stronger = set_parameter(problem, "tau_max.elbow", 20.0)
     heavier = set_parameter(problem, "chain.forearm_hand.mass_kg", 0.6)
 """
@@ -43,9 +43,9 @@ from typing import Mapping
 
 import numpy as np
 
-from .actuation import joint_names
-from .model import Chain
-from .problem import StrikeProblem
+from ocp.model import Chain
+from ocp.model.conventions import joint_names
+from ocp.optimal.problem import StrikeProblem
 
 __all__ = ["parameter_names", "get_parameter", "set_parameter", "set_parameters",
            "parameter_unit", "parameter_table", "ParameterError"]
@@ -299,7 +299,7 @@ def set_parameters(problem: StrikeProblem, values: Mapping[str, float]) -> Strik
                 act = act.with_params(act_values)
         except (KeyError, ValueError) as exc:
             raise ValueError(f"{said(act_names)}: {exc.args[0] if exc.args else exc}") from None
-        from .actuators import IdealTorque
+        from ocp.actuators import IdealTorque
 
         for joint, factor in strengths.items():
             name = f"actuators.{joint}.strength"
@@ -329,7 +329,7 @@ def parameter_unit(name: str) -> str:
     ParameterError
         If ``name`` does not follow the naming convention.
     """
-    from .actuators import _RULES
+    from ocp.actuators import _RULES
 
     if not isinstance(name, str):
         raise ParameterError(f"parameter name must be a string, got {name!r}")

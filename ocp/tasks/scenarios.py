@@ -4,7 +4,7 @@ All start from the paper's initial state on the paper's arm: the free strike
 (30 N m shoulder torque, free elbow), the optimised free-elbow strike and four
 elbow-torque levels, each with and without the elbow's range of motion, and a
 free-final-time contact strike. :func:`continuation_plan` gives the nesting of
-the optimised ones for :func:`ocp.continuation.solve_family`.
+the optimised ones for :func:`ocp.optimal.continuation.solve_family`.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .model import Chain
-from .problem import StrikeProblem
+from ocp.model import Chain
+from ocp.optimal.problem import StrikeProblem
 
 __all__ = ["Scenario", "canonical_scenarios", "continuation_plan", "ROM_RANGE", "ELBOW_LEVELS",
            "PAPER_X0", "SHOULDER_LIMIT"]
@@ -41,7 +41,7 @@ class Scenario:
     rom : (float, float) or None, rad
         Bounds on alpha - beta along the path.
     objective : str
-        Objective of :class:`ocp.strike.StrikeOCP` (``"cm_speed"``, ``"hand_speed"``).
+        Objective of :class:`ocp.optimal.strike.StrikeOCP` (``"cm_speed"``, ``"hand_speed"``).
     """
 
     name: str
@@ -58,7 +58,7 @@ class Scenario:
     def problem(self, chain: Chain, horizon, **task) -> StrikeProblem:
         """The scenario's strike problem on ``chain`` from the paper's initial state.
 
-        ``task`` adds or overrides fields of :class:`~ocp.problem.StrikeProblem`
+        ``task`` adds or overrides fields of :class:`~ocp.optimal.problem.StrikeProblem`
         (for instance ``straight=True, hand_target=...`` for the contact strike).
         """
         if self.kind == "free":

@@ -1,7 +1,7 @@
 """Parameter sweeps: a verified optimum at every point of a grid, resumable and deterministic.
 
-A :class:`Sweep` is a base :class:`~ocp.problem.StrikeProblem` and the values of some of its
-parameters (named as in :mod:`ocp.parameters`): a grid (the cartesian product of ``axes``)
+A :class:`Sweep` is a base :class:`~ocp.optimal.problem.StrikeProblem` and the values of some of its
+parameters (named as in :mod:`ocp.optimal.parameters`): a grid (the cartesian product of ``axes``)
 or an explicit list of ``points``. :func:`run_sweep` finds a verified optimum at every
 point and writes one tidy table (``sweep.csv``: one row per point with the parameters,
 the optimum, its verification, the search statistics and the whip share), a record and a
@@ -20,7 +20,7 @@ How the points are solved (documented in docs/sweeps.md):
   neighbours failed) gets the full search of ``n_starts`` seeded starts with ``n_screen``
   screened profiles. Point ``i`` always uses the random stream
   ``seed_sequence(seed, i)``.
-* **built once per worker**: each worker process builds one :class:`~ocp.strike.StrikeOCP`
+* **built once per worker**: each worker process builds one :class:`~ocp.optimal.strike.StrikeOCP`
   and re-solves its NLPs for every point of every chunk it gets.
 * **records**: each point's record (``points/point_<i>.json``) is written atomically as
   soon as the point is solved, after its trajectory. A warm start only depends on the
@@ -60,12 +60,12 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from .io import StudyError, check_writable, to_json_safe, versions
-from .parameters import parameter_names, parameter_unit, set_parameters
-from .problem import StrikeProblem
-from .results import StrikeResult
-from .search import multistart, seed_sequence
-from .strike import StrikeOCP, VerifyOptions
+from ocp.io import StudyError, check_writable, to_json_safe, versions
+from ocp.optimal.parameters import parameter_names, parameter_unit, set_parameters
+from ocp.optimal.problem import StrikeProblem
+from ocp.optimal.results import StrikeResult
+from ocp.optimal.search import multistart, seed_sequence
+from ocp.optimal.strike import StrikeOCP, VerifyOptions
 
 __all__ = ["Sweep", "run_sweep", "load_sweep", "plot_sweep", "EXECUTORS", "TABLE_COLUMNS"]
 
@@ -125,7 +125,7 @@ class Sweep:
         The problem every point modifies.
     axes : mapping name -> sequence of float, optional
         A grid: the cartesian product of the values of each parameter (names of
-        :func:`ocp.parameters.parameter_names`, values in their units, finite, distinct
+        :func:`ocp.optimal.parameters.parameter_names`, values in their units, finite, distinct
         within an axis). Points are numbered in C order (the last axis fastest).
     points : sequence of mapping name -> float, optional
         Or an explicit list of points, each setting the same parameters. Give ``axes`` or
@@ -138,16 +138,16 @@ class Sweep:
         Seeded starts of a full search (a point without a verified neighbour).
     n_screen : int
         Profiles screened by forward simulation in a full search (see
-        :func:`ocp.search.multistart`).
+        :func:`ocp.optimal.search.multistart`).
     seed : int
         Root of the random streams; point ``i`` uses ``seed_sequence(seed, i)``.
     verify : VerifyOptions, optional
-        Verification settings (default :class:`~ocp.strike.VerifyOptions`).
+        Verification settings (default :class:`~ocp.optimal.strike.VerifyOptions`).
     sensitivities : bool
         Add ``elasticity[<name>]`` columns (% speed per % parameter) from
-        :func:`ocp.sensitivity.sensitivities` at every verified optimum.
+        :func:`ocp.optimal.sensitivity.sensitivities` at every verified optimum.
     n_verify : int
-        Best distinct candidates verified per point (as :func:`~ocp.search.multistart`).
+        Best distinct candidates verified per point (as :func:`~ocp.optimal.search.multistart`).
     continued_starts : int, optional
         Seeded starts of a point that has verified neighbours' optima as warm starts
         (default ``max(2, n_starts // 4)``; give ``n_starts`` for strongly multimodal
@@ -160,8 +160,8 @@ class Sweep:
     max_warm : int
         Most neighbours' optima used as warm starts of a point (default 2).
     solver_options : dict, optional
-        IPOPT settings of the :class:`~ocp.strike.StrikeOCP` (see
-        :class:`~ocp.transcription.SolverSettings`).
+        IPOPT settings of the :class:`~ocp.optimal.strike.StrikeOCP` (see
+        :class:`~ocp.optimal.transcription.SolverSettings`).
 
     Raises
     ------
@@ -199,16 +199,16 @@ class Sweep:
         scr = self.n_screen // 4 if self.continued_screen is None else self.continued_screen
         set_("continued_screen", _integer(scr, "continued_screen", 0))
         if self.verify is not None and not isinstance(self.verify, VerifyOptions):
-            raise TypeError(f"verify: expected an ocp.strike.VerifyOptions or None, got "
+            raise TypeError(f"verify: expected an ocp.optimal.strike.VerifyOptions or None, got "
                             f"{type(self.verify).__name__}")
         if not isinstance(self.sensitivities, (bool, np.bool_)):
             raise ValueError(f"sensitivities must be True or False, got {self.sensitivities!r}")
         set_("sensitivities", bool(self.sensitivities))
         if self.sensitivities:
             try:
-                from . import sensitivity  # noqa: F401
+                from ocp.optimal import sensitivity  # noqa: F401
             except ImportError as exc:
-                raise ValueError(f"sensitivities=True needs ocp.sensitivity, which cannot be "
+                raise ValueError(f"sensitivities=True needs ocp.optimal.sensitivity, which cannot be "
                                  f"imported here ({exc})") from None
         if self.solver_options is not None and not isinstance(self.solver_options, Mapping):
             raise TypeError("solver_options: expected a mapping of IPOPT settings or None")
@@ -238,7 +238,7 @@ class Sweep:
         if not isinstance(name, str):
             raise ValueError(f"{where}: parameter names must be strings, got {name!r}")
         if name not in known:
-            from .parameters import _lookup
+            from ocp.optimal.parameters import _lookup
 
             try:
                 _lookup(self.base, name)
@@ -367,7 +367,7 @@ class Sweep:
                 f"{self.continued_starts}, {len(self._chunks)} chunks)")
 
     def ocp_config(self) -> dict:
-        """Arguments of the :class:`~ocp.strike.StrikeOCP` every worker builds once."""
+        """Arguments of the :class:`~ocp.optimal.strike.StrikeOCP` every worker builds once."""
         return dict(n_segments=self.base.n, N=self.N, degree=self.degree,
                     solver_options=dict(self.solver_options) if self.solver_options else None,
                     actuators=self.base.actuators)
@@ -391,7 +391,7 @@ class Sweep:
     def fingerprint(self) -> str:
         """A hash of the settings and the package version: records of another sweep (or of
         another version of the package) are never mixed into this one."""
-        from . import __version__
+        from ocp import __version__
 
         text = json.dumps(to_json_safe({"sweep": self.to_dict(), "ocp": __version__,
                                         "record": _RECORD_VERSION}), sort_keys=True)
@@ -447,7 +447,7 @@ def _warm_guess(rec: dict, problem: StrikeProblem) -> StrikeResult:
 
 
 def _whip(result: StrikeResult) -> dict:
-    from .analysis import energy_budget
+    from ocp.analysis import energy_budget
 
     nan = float("nan")
     if result.resim is None:
@@ -498,7 +498,7 @@ def _solve_point(ocp: StrikeOCP, task: dict, i: int, params: dict, problem: Stri
     row.update(params)  # a swept result column (horizon_s) keeps the parameter's value exactly
     note = ""
     if task["sensitivities"] and r.success:
-        from .sensitivity import sensitivities
+        from ocp.optimal.sensitivity import sensitivities
 
         try:
             sens = sensitivities(ocp, r)
@@ -651,7 +651,7 @@ def _prepare_out(sweep: Sweep, out) -> Path:
 
 def _differences(sweep: Sweep, there: dict, most: int = 4) -> str:
     """What makes the sweep recorded in a ``sweep.json`` (``there``) another sweep, in words."""
-    from . import __version__
+    from ocp import __version__
 
     mine = json.loads(json.dumps(to_json_safe(sweep.to_dict())))
     theirs = there.get("sweep")
@@ -890,7 +890,7 @@ def _check_dask_workers(client, address: str, log, existing: bool) -> list[str]:
     string: a built-in, which any worker can unpickle). The others are reported; tasks are
     not pinned to the usable workers (Dask's own restarts give a worker a new address).
     """
-    from . import __version__
+    from ocp import __version__
 
     try:
         client.wait_for_workers(1, timeout=DASK_CONNECT_TIMEOUT_S)
@@ -981,7 +981,7 @@ def run_sweep(sweep: Sweep, out, executor: str = "local", workers: int | None = 
     fp = sweep.fingerprint()
     P = len(sweep)
     stems = {i: _stem(i, P) for i in range(P)}
-    from . import __version__
+    from ocp import __version__
 
     meta = {"fingerprint": fp, "sweep": sweep.to_dict(), "versions": _versions(),
             "ocp_version": __version__, "points": P}

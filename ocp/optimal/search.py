@@ -18,168 +18,29 @@ one is returned, with the table of all starts.
 from __future__ import annotations
 
 import dataclasses
-import multiprocessing as mp
-import signal
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import pandas as pd
 
-from .problem import StrikeProblem
-from .results import SearchSummary, StrikeResult
-from .strike import StrikeOCP, VerifyOptions
+from ocp.optimal.guesses import (  # noqa: F401  (re-exported: the search's public names)
+    _seed_record,
+    distinct_optima,
+    screen,
+    seed_sequence,
+    torque_profiles,
+)
+from ocp.optimal.pool import WorkerPool, _mesh_of
+from ocp.optimal.problem import StrikeProblem
+from ocp.optimal.results import SearchSummary, StrikeResult
+from ocp.optimal.strike import StrikeOCP, VerifyOptions
 
 __all__ = ["torque_profiles", "multistart", "distinct_optima", "Progress", "WorkerPool",
            "seed_sequence", "screen"]
 
-_WORKER_OCP: StrikeOCP | None = None
 STRATEGY = ("seeded multi-start: free-strike profile, bang-bang (0-3 switches), random piecewise "
             "levels (2-6), screened profiles, warm starts from neighbouring solutions")
-
-
-def seed_sequence(seed, *key: int) -> np.random.SeedSequence:
-    """An independent random stream: ``seed`` (int or SeedSequence) extended by ``key``.
-
-    ``seed_sequence(s, i)`` is the i-th child stream of ``s`` (NumPy's spawn-key
-    mechanism), so streams of different keys never overlap, and the call does not
-    change ``seed`` (unlike :meth:`numpy.random.SeedSequence.spawn`).
-    """
-    if isinstance(seed, np.random.SeedSequence):
-        base, entropy = tuple(seed.spawn_key), seed.entropy
-    else:
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"seed must be a non-negative integer or a SeedSequence, got {seed!r}")
-        base, entropy = (), int(seed)
-    return np.random.SeedSequence(entropy, spawn_key=base + tuple(int(k) for k in key))
-
-
-def _seed_record(ss: np.random.SeedSequence) -> dict:
-    return {"entropy": int(ss.entropy), "spawn_key": [int(k) for k in ss.spawn_key]}
-
-
-def _init_worker(config: dict):
-    global _WORKER_OCP
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not a forked parent's handler: just stop
-    _WORKER_OCP = StrikeOCP(**config)
-
-
-def _mesh_of(guess) -> int | None:
-    """A warm start is solved on its own mesh (no resampling loss), others on the default."""
-    return guess.N if isinstance(guess, StrikeResult) and guess.torques is not None else None
-
-
-def _solve_start(args):
-    problem, guess = args
-    try:
-        return _WORKER_OCP.solve(problem, guess=guess, N=_mesh_of(guess), verify=False), None
-    except RuntimeError as exc:
-        return None, str(exc)
-
-
-def _screen_chunk(args):
-    problem, profiles = args
-    return screen(problem, profiles)
-
-
-def _refine_one(args):
-    result, options = args
-    return _WORKER_OCP.refine(result, options)
-
-
-def _improve_chain(args):
-    """The down-pass steps of one chain of nested problems (see ocp.continuation)."""
-    from .continuation import improve_from
-
-    steps, best, verify = args
-    out = {}
-    for name, higher in steps:
-        src = out.get(higher, best[higher])
-        if src.success:
-            out[name] = improve_from(_WORKER_OCP, out.get(name, best[name]), src,
-                                     f"down-from-{higher}", verify)
-    return out
-
-
-class WorkerPool:
-    """Processes that each build the strike NLP once and solve starts in parallel.
-
-    Parameters
-    ----------
-    ocp : StrikeOCP
-        The builder whose settings (N, roots, degree, control, solver options) the
-        workers copy; each worker builds its own NLP once and reuses it. Only
-        problems and guesses travel to the workers, never a built solver.
-    workers : int, optional
-        Number of processes (the machine's cores by default).
-    start_method : {"fork", "spawn", "forkserver"}, optional
-        Multiprocessing start method; default the platform's.
-
-    Workers ignore Ctrl-C; the parent process handles it and shuts the pool down.
-    """
-
-    def __init__(self, ocp: StrikeOCP, workers: int | None = None, start_method: str | None = None):
-        if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
-                                    or workers < 1):
-            raise ValueError(f"workers must be a positive integer, got {workers!r}")
-        self.workers = workers or mp.cpu_count()
-        self.executor = ProcessPoolExecutor(self.workers, mp.get_context(start_method),
-                                            initializer=_init_worker, initargs=(ocp.config(),))
-
-    def map(self, problem: StrikeProblem, guesses):
-        """Solve every guess (unverified); yields (result or None, error or None) in order."""
-        return self.executor.map(_solve_start, [(problem, g) for g in guesses])
-
-    def screen(self, problem: StrikeProblem, profiles) -> np.ndarray:
-        """:func:`screen` of ``profiles`` split over the workers (the same scores)."""
-        profiles = list(profiles)
-        if not profiles:
-            return np.zeros(0)
-        chunks = np.array_split(np.arange(len(profiles)), min(len(profiles), 4 * self.workers))
-        parts = self.executor.map(_screen_chunk, [(problem, [profiles[i] for i in c]) for c in chunks])
-        return np.concatenate(list(parts))
-
-    def refine(self, results, options: VerifyOptions | None = None):
-        """:meth:`StrikeOCP.refine` of each result in the workers; returns the verified
-        results in order (the same as the serial refinements)."""
-        return list(self.executor.map(_refine_one, [(r, options) for r in results]))
-
-    def improve_chains(self, chains, best: dict, verify: VerifyOptions | None = None) -> dict:
-        """The down pass of :func:`ocp.continuation.solve_family`, one chain per task.
-
-        ``chains``: lists of ``(name, higher)`` steps, each chain independent of the others
-        and its steps in order; ``best``: the results by name. Returns the new results by
-        name (the same as the serial steps: :func:`ocp.continuation.improve_from`)."""
-        out: dict = {}
-        for part in self.executor.map(_improve_chain, [
-                (steps, {k: best[k] for st in steps for k in st}, verify) for steps in chains]):
-            out.update(part)
-        return out
-
-    def close(self):
-        """Finish the running tasks and stop the workers."""
-        self.executor.shutdown(wait=True, cancel_futures=True)
-
-    def terminate(self):
-        """Stop the workers at once (after Ctrl-C or an error): no waiting on their tasks."""
-        procs = list(getattr(self.executor, "_processes", {}).values())
-        self.executor.shutdown(wait=False, cancel_futures=True)
-        for proc in procs:
-            if proc.is_alive():
-                proc.terminate()
-        for proc in procs:
-            proc.join(timeout=5)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, exc_type, exc, tb):
-        if exc_type is None:
-            self.close()
-        else:
-            self.terminate()
 
 
 class Progress:
@@ -216,123 +77,6 @@ class Progress:
             sys.stderr.flush()
 
 
-def torque_profiles(n_starts: int, N: int, tau_max, seed, n_control: int | None = None,
-                    max_switches: int = 3, max_levels: int = 6, bounds=None):
-    """Seeded control profiles for the multi-start, with their kinds.
-
-    Parameters
-    ----------
-    n_starts : int
-        Number of profiles (the first is always the free-strike profile: the first
-        control at its upper bound -- full shoulder torque or shoulder flexors fully
-        active -- and the others at rest).
-    N : int
-        Mesh intervals.
-    tau_max : (nu,) N m, or None
-        Symmetric torque limits ``[-tau_max, tau_max]``; or give ``bounds``.
-    seed : int or numpy.random.SeedSequence
-        Seed of the random profiles (see :func:`seed_sequence` for independent streams).
-    n_control : int, optional
-        Columns per profile (N for piecewise-constant, N + 1 for linear controls).
-    max_switches : int
-        Most switches of a bang-bang profile (0 to this many, uniformly).
-    max_levels : int
-        Most levels of a random piecewise profile (2 to this many).
-    bounds : (ndarray (nu,), ndarray (nu,)), optional
-        Lower and upper bounds of each control (activations in [0, 1], ...).
-
-    Returns
-    -------
-    list of (kind, ndarray (nu, n_control))
-        Bang-bang profiles switch each control between its bounds; random profiles
-        hold uniform levels between them. A control with equal bounds stays there.
-    """
-    rng = np.random.default_rng(seed)
-    if bounds is None:
-        tau_max = np.asarray(tau_max, float)
-        lb, ub = -tau_max, tau_max
-    else:
-        lb, ub = (np.asarray(b, float).reshape(-1) for b in bounds)
-    nu = lb.size
-    m = n_control or N
-    s = (np.arange(m) + 0.5) / m  # normalised interval midpoints
-    rest = np.clip(0.0, lb, ub)
-    out = []
-    U0 = np.repeat(rest[:, None], m, axis=1)
-    U0[0] = ub[0]
-    out.append(("simulation", U0))
-    for i in range(1, n_starts):
-        kind = "bang" if i % 2 == 1 else "random"
-        U = np.repeat(rest[:, None], m, axis=1)
-        for a in range(nu):
-            if lb[a] == ub[a]:
-                continue
-            sym = lb[a] == -ub[a]  # symmetric: ub * level, as the levels are drawn
-            if kind == "bang":
-                sw = np.sort(rng.uniform(0, 1, rng.integers(0, max_switches + 1)))
-                sign = rng.choice([-1.0, 1.0]) * (-1.0) ** np.searchsorted(sw, s)
-                U[a] = ub[a] * sign if sym else np.where(sign > 0, ub[a], lb[a])
-            else:
-                levels = rng.uniform(-1, 1, rng.integers(2, max_levels + 1))
-                lev = levels[np.minimum((s * levels.size).astype(int), levels.size - 1)]
-                U[a] = ub[a] * lev if sym else lb[a] + 0.5 * (lev + 1) * (ub[a] - lb[a])
-        out.append((kind, U))
-    return out
-
-
-def _compress(U: np.ndarray, T: float):
-    """Piecewise-constant mesh profile (nu, N) -> knots and values of its constant runs."""
-    N = U.shape[1]
-    change = np.flatnonzero(np.any(np.diff(U, axis=1) != 0, axis=0)) + 1
-    starts = np.concatenate([[0], change])
-    knots = np.concatenate([starts / N * T, [T]])
-    return knots, U[:, starts].T
-
-
-def screen(problem: StrikeProblem, profiles, rtol: float = 1e-6) -> np.ndarray:
-    """Score torque profiles by forward simulation (cheap, loose tolerance).
-
-    Score: the objective's speed at the nominal final time (m/s; the objective point's
-    speed or its component along the direction), minus 20 m/s per radian by which any
-    joint angle leaves its range of motion on a 41-point grid. Profiles whose
-    simulation fails score ``-inf``.
-    """
-    from .inputs import Piecewise
-    from .simulate import simulate
-    from .strike import strike_functions
-
-    chain, n = problem.chain, problem.n
-    x0, T = np.asarray(problem.x0), problem.nominal_horizon
-    lo, hi = problem.joint_bounds("path")
-    point = strike_functions(n).point
-    p, target = chain.param_vector(), problem.target_vector()
-    t_out = np.linspace(0.0, T, 41)
-    scores = np.full(len(profiles), -np.inf)
-    for i, U in enumerate(profiles):
-        knots, vals = _compress(U, T)
-        try:
-            sim = simulate(chain, t_out, Piecewise(knots, vals) if len(knots) > 2 else vals[0],
-                           x0[:n], x0[n:], events=(), rtol=rtol, atol=rtol,
-                           actuators=problem.actuators, a0=problem.a0)
-        except RuntimeError:
-            continue
-        vel = np.asarray(point(np.r_[sim.q[-1], sim.qd[-1]], p, target)[1]).ravel()
-        sp = vel @ np.asarray(problem.direction) if problem.direction else np.linalg.norm(vel)
-        jang = np.column_stack([sim.q[:, 0], sim.q[:, :-1] - sim.q[:, 1:]])
-        pen = (np.maximum(lo - jang, 0).max(axis=0) + np.maximum(jang - hi, 0).max(axis=0)).sum()
-        scores[i] = sp - 20.0 * pen
-    return scores
-
-
-def distinct_optima(values, rel_tol: float = 1e-3) -> list[float]:
-    """Distinct values (descending) among ``values``, merging those within ``rel_tol``."""
-    out: list[float] = []
-    for v in sorted((float(v) for v in values if np.isfinite(v)), reverse=True):
-        if not out or abs(v - out[-1]) > rel_tol * max(abs(out[-1]), 1e-9):
-            out.append(v)
-    return out
-
-
 def _guesses(ocp: StrikeOCP, problem: StrikeProblem, n_starts, n_screen, ss, shape, pool=None):
     """The seeded starts: (kind, torque profile) pairs; screening adds the best-scored
     (screened in the ``pool``'s workers when given: the same scores)."""
@@ -361,7 +105,7 @@ def multistart(ocp: StrikeOCP, problem: StrikeProblem, *, n_starts: int = 24, se
     Strategy: every start is solved on the builder's mesh without verification;
     the converged optima are ranked by the NLP objective, and the best
     ``n_verify`` distinct ones, plus every converged warm start, are verified by
-    re-simulation (refining the mesh as :class:`~ocp.strike.VerifyOptions` says);
+    re-simulation (refining the mesh as :class:`~ocp.optimal.strike.VerifyOptions` says);
     the best *verified* one is returned. A candidate that fails verification is
     rejected (and counted in ``search.rejected``); when none passes, more
     candidates are tried, up to ``max_verifications`` in all.
@@ -390,7 +134,7 @@ def multistart(ocp: StrikeOCP, problem: StrikeProblem, *, n_starts: int = 24, se
         two thirds of the starts are taken from them; the rest stay unscreened random
         profiles for diversity.
     verify : VerifyOptions, optional
-        Verification settings (default :class:`~ocp.strike.VerifyOptions`).
+        Verification settings (default :class:`~ocp.optimal.strike.VerifyOptions`).
     progress : bool
         Show a progress bar and the verification verdict on stderr.
     label : str

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, fields
 import casadi as ca
 import numpy as np
 
-from .collocation import scheme
+from ocp.optimal.collocation import scheme
 
 __all__ = ["OCPFunctions", "Layout", "DirectCollocation", "SolverSettings", "NLPSolution"]
 
@@ -412,7 +412,7 @@ class DirectCollocation:
                    jr=jr, jc=jc, hr=np.asarray(hr), hc=np.asarray(hc), keep=keep,
                    compiled=False)
         if self._want_compiled:
-            from .codegen import compile_functions
+            from ocp.codegen import compile_functions
 
             ext = compile_functions([G, Jf, Hf, Eg], "ocp_interval")
             if ext is not None:

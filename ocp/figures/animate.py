@@ -11,7 +11,7 @@ The first frame is the first sample, the last frame the last sample.
 
 ::
 
-    from ocp.animate import animate
+    from ocp.figures.animate import animate
     animate("results/free_vs_optimal/trajectories/free.csv")        # -> free.gif beside it
     animate("results/human_strike", out="/tmp/anim", select="male_2seg_ball_*")
 
@@ -52,8 +52,8 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from .model import Chain
-from .trajectory import Trajectory
+from ocp.model import Chain
+from ocp.simulate.trajectory import Trajectory
 
 __all__ = ["animate", "load_strike", "Strike", "joint_positions", "fit_lengths", "frame_times",
            "frame_layout", "FrameLayout", "find_ffmpeg", "FORMATS", "DEFAULT_FPS", "DEFAULT_SIZE"]
@@ -324,7 +324,7 @@ def load_strike(source, *, chain: Chain | None = None, name: str | None = None) 
     Parameters
     ----------
     source : Trajectory, str or Path
-        A :class:`~ocp.trajectory.Trajectory` (a simulation or a result's trajectory), or a
+        A :class:`~ocp.simulate.trajectory.Trajectory` (a simulation or a result's trajectory), or a
         trajectory CSV (the studies' trajectory columns, ``docs/outputs.md``).
     chain : Chain, optional
         The arm, overriding any metadata; checked against the CSV's ``hand_speed``.
@@ -803,7 +803,7 @@ def animate(source, out=None, *, fps=None, fmt=None, duration=None, trail=True, 
     Parameters
     ----------
     source : Trajectory, str or Path
-        A :class:`~ocp.trajectory.Trajectory` (a simulation, a result's trajectory), a
+        A :class:`~ocp.simulate.trajectory.Trajectory` (a simulation, a result's trajectory), a
         trajectory CSV, or a result directory of one of the studies: every trajectory
         CSV in it or below it (those with the ``t``, angle, ``_dot``, ``_ddot`` and
         ``hand_speed`` columns; ``select`` picks some).

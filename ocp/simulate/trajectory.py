@@ -7,9 +7,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .actuation import joint_matrix, torque_names
-from .dynamics import dynamics_for, point_kinematics, point_selector
-from .model import Chain
+from ocp.model import Chain
+from ocp.model.conventions import joint_matrix, torque_names
+from ocp.model.dynamics import dynamics_for, point_kinematics, point_selector
 
 __all__ = ["Trajectory", "CONTRACT_COLUMNS"]
 
@@ -67,7 +67,7 @@ class Trajectory:
 
         Accelerations come from the forward dynamics, energies from the
         energy function, all in one batched evaluation (compiled when available, see
-        :class:`~ocp.dynamics.Dynamics`; ``compiled=False`` forces the interpreter).
+        :class:`~ocp.model.dynamics.Dynamics`; ``compiled=False`` forces the interpreter).
         ``work`` defaults to the cumulative trapezoidal integral of the power
         ``Q . q'`` (pass an exact one when known).
         """
@@ -112,7 +112,7 @@ class Trajectory:
 
     def point_speed(self, name: str) -> np.ndarray:
         """Speed of the chain's point mass ``name`` (a ball in the hand...), m/s, from
-        :func:`ocp.dynamics.point_kinematics`."""
+        :func:`ocp.model.dynamics.point_kinematics`."""
         pms = {pm.name: pm for pm in self.chain.point_masses}
         if name not in pms:
             raise ValueError(f"point: {name!r} is not a point mass of the chain; its point masses: "

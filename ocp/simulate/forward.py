@@ -1,6 +1,6 @@
 """Forward dynamics: integrate the chain with a CasADi (SUNDIALS) integrator.
 
-The ODE is assembled from :func:`ocp.dynamics.symbolic_dynamics`; its state
+The ODE is assembled from :func:`ocp.model.dynamics.symbolic_dynamics`; its state
 is ``x = (q, q', W)`` where ``W`` is the work of the applied moments, so the
 work-energy balance ``E(t) - E(0) = W(t)`` is available as a check of the
 integration's accuracy. Events (for instance the first straight-arm instant
@@ -27,12 +27,12 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from .actuation import check_convention, joint_matrix, joint_names, to_joint
-from .codegen import Evaluator, compilation_enabled, compile_functions
-from .dynamics import symbolic_dynamics
-from .inputs import Constant, Piecewise, TimeFunction, as_input
-from .model import Chain
-from .trajectory import Trajectory
+from ocp.codegen import Evaluator, compilation_enabled, compile_functions
+from ocp.model import Chain
+from ocp.model.conventions import check_convention, joint_matrix, joint_names, to_joint
+from ocp.model.dynamics import symbolic_dynamics
+from ocp.simulate.inputs import Constant, Piecewise, TimeFunction, as_input
+from ocp.simulate.trajectory import Trajectory
 
 __all__ = ["simulate", "SimulationResult", "EVENTS"]
 
@@ -383,7 +383,7 @@ def _event_names(events):
 
 @dataclass(repr=False)
 class SimulationResult(Trajectory):
-    """A forward simulation: the :class:`~ocp.trajectory.Trajectory` plus events.
+    """A forward simulation: the :class:`~ocp.simulate.trajectory.Trajectory` plus events.
 
     Attributes
     ----------
@@ -464,9 +464,9 @@ def simulate(
         * shape (n_t, n): samples at the output times ``t``, linearly
           interpolated between them (the same as
           ``Piecewise(t, torque, "linear")``; CVODES restarts at every sample);
-        * :class:`~ocp.inputs.Piecewise`: samples at other knots, zero-order
+        * :class:`~ocp.simulate.inputs.Piecewise`: samples at other knots, zero-order
           hold or linear (knots added to the integration grid so jumps are exact);
-        * a callable ``f(t)`` (or :class:`~ocp.inputs.TimeFunction`): called once
+        * a callable ``f(t)`` (or :class:`~ocp.simulate.inputs.TimeFunction`): called once
           with a CasADi symbol and built into the ODE exactly; it may use
           arithmetic, numpy ufuncs (``np.sin``, ``np.where``, ...) or CasADi
           functions, and return n values (list, tuple, array or SX vector).
@@ -541,7 +541,7 @@ def simulate(
         raise TypeError(f"compiled: expected True, False or None, got {compiled!r}")
     compiled = compilation_enabled() if compiled is None else bool(compiled)
     if actuators is not None:
-        from .actuators import ArmActuators
+        from ocp.actuators import ArmActuators
 
         if not isinstance(actuators, ArmActuators):
             raise TypeError(f"actuators: expected an ocp.actuators.ArmActuators, got "

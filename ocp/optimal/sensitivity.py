@@ -10,9 +10,9 @@ value without re-solving: at a regular optimum (LICQ, strict complementarity),
 CasADi returns the first as ``lam_p = -dJ*/dP`` and IPOPT the second as ``lam_x``
 and ``lam_g`` (positive on an active upper bound, negative on an active lower
 bound; checked on small NLPs in ``tests/test_sensitivity.py``). A strike problem
-enters its NLP in three places (:meth:`ocp.problem.StrikeProblem.nlp_inputs`):
+enters its NLP in three places (:meth:`ocp.optimal.problem.StrikeProblem.nlp_inputs`):
 
-* the packed parameter vector ``P`` of :class:`ocp.transcription.DirectCollocation`:
+* the packed parameter vector ``P`` of :class:`ocp.optimal.transcription.DirectCollocation`:
   the chain's *lumped* vector (:meth:`ocp.model.Chain.param_vector`), the
   actuators' parameters, the objective point's distance in the target vector, and
   the horizon ``T`` of a fixed-time NLP;
@@ -44,10 +44,10 @@ import casadi as ca
 import numpy as np
 import pandas as pd
 
-from .actuation import joint_names
-from .model import _combine
-from .problem import StrikeProblem
-from .results import StrikeResult
+from ocp.model import _combine
+from ocp.model.conventions import joint_names
+from ocp.optimal.problem import StrikeProblem
+from ocp.optimal.results import StrikeResult
 
 __all__ = ["sensitivities", "sensitivity_names", "chain_jacobian", "ACTIVE_TOL", "RESOLVE_RTOL", "WARM_START"]
 
@@ -93,7 +93,7 @@ def chain_jacobian(chain) -> tuple[list[str], np.ndarray]:
         ``chain.<segment>.length_m | mass_kg | com_m | inertia_kgm2`` per segment,
         ``chain.g_m_s2``, ``chain.<point mass>.mass_kg | distance_m`` per point mass
         (m, kg, m, kg m^2, m/s^2, kg, m). A segment or point mass whose name is not
-        unique in the chain has no names (as in :func:`ocp.parameters.parameter_names`)
+        unique in the chain has no names (as in :func:`ocp.optimal.parameters.parameter_names`)
         and no column.
     jacobian : ndarray, shape (4 n + 1, len(names))
         ``d param_vector / d name``, in the units of both (``param_vector`` is
@@ -132,12 +132,12 @@ def chain_jacobian(chain) -> tuple[list[str], np.ndarray]:
 
 
 # ---------------------------------------------------------------------------------------------
-# names, values and units: ocp.parameters' convention
+# names, values and units: ocp.optimal.parameters' convention
 def _entries(problem: StrikeProblem, horizon: float) -> list[tuple[str, str, float]]:
     """``(name, unit, value)`` of every parameter reported for ``problem``, in row order:
-    :func:`ocp.parameters.parameter_names`, with ``horizon_s`` also for a free horizon (its
+    :func:`ocp.optimal.parameters.parameter_names`, with ``horizon_s`` also for a free horizon (its
     value then the optimal final time)."""
-    from .parameters import get_parameter, parameter_names, parameter_unit
+    from ocp.optimal.parameters import get_parameter, parameter_names, parameter_unit
 
     names = parameter_names(problem)
     if problem.free_time:
@@ -157,7 +157,7 @@ def sensitivity_names(problem: StrikeProblem) -> list[str]:
     Returns
     -------
     list of str
-        :func:`ocp.parameters.parameter_names` (chain parameters, ``tau_max.<joint>`` or
+        :func:`ocp.optimal.parameters.parameter_names` (chain parameters, ``tau_max.<joint>`` or
         ``actuators.<parameter>`` and ``actuators.<joint>.strength``, ``horizon_s`` of a
         fixed horizon, ``final_speed_m_s`` when the problem has one), and ``horizon_s``
         for a free horizon too: the derivative with respect to the bound the optimal
@@ -214,7 +214,7 @@ def _bound_terms(value, lam, lb, ub):
 
 
 def _check_inputs(ocp, result):
-    from .strike import StrikeOCP
+    from ocp.optimal.strike import StrikeOCP
 
     if not isinstance(ocp, StrikeOCP):
         raise TypeError(f"ocp: expected an ocp.StrikeOCP, got {type(ocp).__name__}")
@@ -375,7 +375,7 @@ def sensitivities(ocp, result: StrikeResult, names=None) -> pd.DataFrame:
         for j, nm in enumerate(joint_names(n)):    # bounds (-tau_max, tau_max)
             grad[f"tau_max.{nm}"] = (float(dhi[j].sum() - dlo[j].sum()), "bounds")
     else:
-        from .actuators import IdealTorque
+        from ocp.actuators import IdealTorque
 
         act = problem.actuators
         pa = act.default_params()

@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .problem import StrikeProblem
-from .trajectory import Trajectory
+from ocp.optimal.problem import StrikeProblem
+from ocp.simulate.trajectory import Trajectory
 
 __all__ = ["Verification", "SearchSummary", "StrikeResult", "STATUSES"]
 
@@ -193,7 +193,7 @@ class StrikeResult:
     resim : Trajectory or None
         The CVODES re-simulation of ``torques`` on a uniform grid (when verified).
     search : SearchSummary or None
-        Filled by :func:`ocp.search.multistart`.
+        Filled by :func:`ocp.optimal.search.multistart`.
     starts : DataFrame or None
         One row per start of a multi-start.
     settings : dict

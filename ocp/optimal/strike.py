@@ -1,8 +1,8 @@
 """Torque-limited strikes as optimal-control problems on the chain.
 
-The chain's Lagrange residual (from :mod:`ocp.dynamics`) is the implicit
-dynamics of a :class:`~ocp.transcription.DirectCollocation` NLP whose controls
-are **joint torques** (shoulder, elbow; :mod:`ocp.actuation`). Objectives:
+The chain's Lagrange residual (from :mod:`ocp.model.dynamics`) is the implicit
+dynamics of a :class:`~ocp.optimal.transcription.DirectCollocation` NLP whose controls
+are **joint torques** (shoulder, elbow; :mod:`ocp.model.conventions`). Objectives:
 
 * ``"cm_speed"``: maximise the squared distal CM speed at the final time;
 * ``"hand_speed"``: maximise the squared hand speed at the final time;
@@ -26,15 +26,15 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from .actuation import joint_matrix
-from .collocation import scheme
-from .dynamics import symbolic_dynamics
-from .inputs import Piecewise
-from .problem import OBJECTIVES, StrikeProblem
-from .results import StrikeResult, Verification
-from .simulate import simulate
-from .trajectory import Trajectory
-from .transcription import DirectCollocation, OCPFunctions, SolverSettings
+from ocp.model.conventions import joint_matrix
+from ocp.model.dynamics import symbolic_dynamics
+from ocp.optimal.collocation import scheme
+from ocp.optimal.problem import OBJECTIVES, StrikeProblem
+from ocp.optimal.results import StrikeResult, Verification
+from ocp.optimal.transcription import DirectCollocation, OCPFunctions, SolverSettings
+from ocp.simulate.forward import simulate
+from ocp.simulate.inputs import Piecewise
+from ocp.simulate.trajectory import Trajectory
 
 __all__ = ["StrikeOCP", "VerifyOptions", "OBJECTIVES", "strike_functions", "VERIFY_TOL",
            "FULL_REACH_RTOL"]
@@ -86,7 +86,7 @@ def _check_N(N, name="N"):
 def strike_functions(n: int, actuators=None, full_reach: bool = False) -> OCPFunctions:
     """The strike OCP's CasADi functions for an ``n``-segment chain.
 
-    * ``residual(x, x', u, p)``: Lagrange's equation from :mod:`ocp.dynamics`, with
+    * ``residual(x, x', u, p)``: Lagrange's equation from :mod:`ocp.model.dynamics`, with
       ``x = (q, q')`` and ``u`` the joint torques -- or, with ``actuators``
       (:class:`~ocp.actuators.ArmActuators`), ``x = (q, q', activations)``, ``u`` the
       actuators' controls, the joint torques from the actuators' ``torque`` function
@@ -105,7 +105,7 @@ def strike_functions(n: int, actuators=None, full_reach: bool = False) -> OCPFun
 
     ``target = (hand target (2), one-hot segment of the point (n), its distance from
     that segment's proximal joint (m), direction (2))`` (see
-    :meth:`ocp.problem.StrikeProblem.target_vector`).
+    :meth:`ocp.optimal.problem.StrikeProblem.target_vector`).
     """
     sym = symbolic_dynamics(n)
     ns = 0 if actuators is None else actuators.n_states
@@ -166,9 +166,9 @@ class StrikeOCP:
     control : {"constant", "linear"}
         Torques piecewise constant per interval (default) or piecewise linear.
     solver_options : dict, optional
-        :class:`~ocp.transcription.SolverSettings` fields; unknown names raise.
+        :class:`~ocp.optimal.transcription.SolverSettings` fields; unknown names raise.
     derivatives : {"assembled", "symbolic"}
-        How the NLP derivatives are built (see :class:`~ocp.transcription.DirectCollocation`).
+        How the NLP derivatives are built (see :class:`~ocp.optimal.transcription.DirectCollocation`).
     actuators : ocp.actuators.ArmActuators, optional
         The actuators whose *structure* (controls, activation states, parameters) the NLP
         is built for; problems solved with it must have actuators of the same structure
@@ -176,7 +176,7 @@ class StrikeOCP:
         (default): ideal joint torques, the problems give ``tau_max``.
     compiled : bool, optional
         Evaluate the NLP's per-interval functions as compiled C code (see
-        :class:`~ocp.transcription.DirectCollocation`); None (default) when a C compiler is
+        :class:`~ocp.optimal.transcription.DirectCollocation`); None (default) when a C compiler is
         available, False never.
     """
 
@@ -191,7 +191,7 @@ class StrikeOCP:
         self.N, self.roots, self.degree, self.control = _check_N(N), roots, degree, control
         self.solver_settings = SolverSettings.from_options(solver_options)
         if actuators is not None:
-            from .actuators import ArmActuators
+            from ocp.actuators import ArmActuators
 
             if not isinstance(actuators, ArmActuators):
                 raise TypeError(f"actuators: expected an ocp.actuators.ArmActuators, got "
@@ -221,7 +221,7 @@ class StrikeOCP:
             full_reach: bool = False) -> DirectCollocation:
         """The (cached) NLP on ``N`` intervals, with fixed or free final time, and the
         path and terminal constraint ``rows`` a problem bounds
-        (:meth:`~ocp.problem.StrikeProblem.constraint_rows`; default all); with
+        (:meth:`~ocp.optimal.problem.StrikeProblem.constraint_rows`; default all); with
         ``full_reach``, on the terminal function with the segment-direction rows (see
         :meth:`formulation`).
 
@@ -252,7 +252,7 @@ class StrikeOCP:
 
     def formulation(self, problem: StrikeProblem):
         """How ``problem`` enters the NLP: ``(full_reach, rows, inputs)``, the arguments of
-        :meth:`nlp` and of :meth:`~ocp.transcription.DirectCollocation.solve`.
+        :meth:`nlp` and of :meth:`~ocp.optimal.transcription.DirectCollocation.solve`.
 
         Usually ``problem.constraint_rows()`` and ``problem.nlp_inputs()``. A hand target at
         the chain's full reach (its distance from the shoulder within ``FULL_REACH_RTOL`` of

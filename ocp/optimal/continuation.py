@@ -29,10 +29,12 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from .problem import StrikeProblem
-from .results import StrikeResult
-from .search import WorkerPool, multistart, seed_sequence
-from .strike import StrikeOCP, VerifyOptions
+from ocp.optimal.guesses import seed_sequence
+from ocp.optimal.pool import WorkerPool
+from ocp.optimal.problem import StrikeProblem
+from ocp.optimal.results import StrikeResult
+from ocp.optimal.search import multistart
+from ocp.optimal.strike import StrikeOCP, VerifyOptions
 
 __all__ = ["improve_from", "adopt_nested", "solve_family"]
 
@@ -167,7 +169,7 @@ def solve_family(ocp: StrikeOCP, problems: Mapping[str, StrikeProblem], order: S
     seed : int or numpy.random.SeedSequence
         Root of the random streams; problem ``i`` of ``order`` uses child stream ``i``.
     n_starts, n_screen, n_verify, verify, pool, progress
-        As in :func:`ocp.search.multistart`.
+        As in :func:`ocp.optimal.search.multistart`.
     log : callable, optional
         Receives one line per problem and per improvement.
 
@@ -201,7 +203,7 @@ def solve_family(ocp: StrikeOCP, problems: Mapping[str, StrikeProblem], order: S
             f"{r.search.rejected} rejected by verification)")
     down = _down_chains(order, down_from or {})
     # independent chains run in the pool's workers at once (the same steps as serially)
-    done = pool.improve_chains(down, best, verify) if pool is not None and len(down) > 1 else None
+    done = _improve_chains(pool, down, best, verify) if pool is not None and len(down) > 1 else None
     for name in reversed(list(order)):
         higher = (down_from or {}).get(name)
         if higher is None:
@@ -238,3 +240,27 @@ def _down_chains(order, down_from) -> list[list[tuple[str, str]]]:
             where[name] = len(chains)
             chains.append([(name, higher)])
     return chains
+
+
+def _improve_chain(ocp: StrikeOCP, args) -> dict:
+    """The down-pass steps of one chain of nested problems (a :class:`WorkerPool` task)."""
+    steps, best, verify = args
+    out = {}
+    for name, higher in steps:
+        src = out.get(higher, best[higher])
+        if src.success:
+            out[name] = improve_from(ocp, out.get(name, best[name]), src, f"down-from-{higher}", verify)
+    return out
+
+
+def _improve_chains(pool: WorkerPool, chains, best: dict, verify: VerifyOptions | None = None) -> dict:
+    """The down pass of :func:`solve_family`, one chain per worker task.
+
+    ``chains``: lists of ``(name, higher)`` steps, each chain independent of the others
+    and its steps in order; ``best``: the results by name. Returns the new results by
+    name (the same as the serial steps of :func:`improve_from`)."""
+    out: dict = {}
+    for part in pool.run(_improve_chain, [
+            (steps, {k: best[k] for st in steps for k in st}, verify) for steps in chains]):
+        out.update(part)
+    return out

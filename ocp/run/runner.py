@@ -34,8 +34,8 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from .io import StudyError, atomic_output_dir, check_writable, versions, write_json
-from .studyfile import Study
+from ocp.io import StudyError, atomic_output_dir, check_writable, versions, write_json
+from ocp.studyfile import Study
 
 __all__ = ["run_study_file", "default_out", "default_workers", "RunResult"]
 
@@ -160,9 +160,9 @@ def _check_optional_modules(study: Study):
     o = study.data.get("outputs", {})
     need = []
     if o.get("animation"):
-        need.append(("ocp.animate", "[outputs] animation = true"))
+        need.append(("ocp.figures.animate", "[outputs] animation = true"))
     if o.get("sensitivities") or study.data.get("sweep", {}).get("sensitivities"):
-        need.append(("ocp.sensitivity", "sensitivities = true"))
+        need.append(("ocp.optimal.sensitivity", "sensitivities = true"))
     if study.kind == "sweep":
         need.append(("ocp.sweep", "a sweep study"))
     import importlib
@@ -209,10 +209,10 @@ def _use_agg():
 
 # -- forward --------------------------------------------------------------------------------
 def _run_forward(study: Study, out: Path, *, quick, progress, say, **_):
-    from .analysis import states_at
-    from .dynamics import dynamics_for
-    from .plotting import joint_angle_long, paper_fig3, stick_figure
-    from .simulate import simulate
+    from ocp.analysis import states_at
+    from ocp.figures.plotting import joint_angle_long, paper_fig3, stick_figure
+    from ocp.model.dynamics import dynamics_for
+    from ocp.simulate.forward import simulate
 
     _use_agg()
     fs = study.forward_settings()
@@ -336,9 +336,9 @@ def _reference_row(ref, n):
 
 
 def _run_strikes(study: Study, out: Path, *, quick, workers, progress, say, **_):
-    from .continuation import solve_family
-    from .search import WorkerPool, multistart, seed_sequence
-    from .strike import StrikeOCP, VerifyOptions
+    from ocp.optimal.continuation import solve_family
+    from ocp.optimal.search import WorkerPool, multistart, seed_sequence
+    from ocp.optimal.strike import StrikeOCP, VerifyOptions
 
     _use_agg()
     problems = study.problems()
@@ -395,7 +395,7 @@ def _run_strikes(study: Study, out: Path, *, quick, workers, progress, say, **_)
                 results[r["name"]] = res
     sens, sens_skipped = {}, {}
     if study.data["outputs"]["sensitivities"]:
-        from .sensitivity import sensitivities
+        from ocp.optimal.sensitivity import sensitivities
 
         for nm, r in results.items():
             if not r.success:
@@ -428,8 +428,8 @@ def _run_strikes(study: Study, out: Path, *, quick, workers, progress, say, **_)
 
 def _write_strikes(study, out, quick, table, results, trajs, sens, sens_skipped, seeds, search, ocp,
                    verify, workers, say):
-    from .analysis import energy_flow, induced_accelerations
-    from .plotting import overlay_histories, speed_bars, stick_figures_side_by_side, torque_histories
+    from ocp.analysis import energy_flow, induced_accelerations
+    from ocp.figures.plotting import overlay_histories, speed_bars, stick_figures_side_by_side, torque_histories
 
     o = study.data["outputs"]
     ref = study.reference()
@@ -576,7 +576,7 @@ def _strikes_report(path, study, table, search, quick, verify, results=None, sen
 
 def _animate(csv: Path, tmp: Path, out: Path, sub: str, chain, say):
     """Animate ``csv`` into ``tmp/sub``; report the path it will have in ``out``."""
-    from .animate import animate
+    from ocp.figures.animate import animate
 
     (tmp / sub).mkdir(exist_ok=True)
     for p in animate(csv, out=tmp / sub, chain=chain, progress=False):
@@ -589,8 +589,8 @@ def _result(out, table, ok):
 
 # -- sweep ----------------------------------------------------------------------------------
 def _run_sweep(study: Study, out: Path, *, quick, workers, executor, scheduler, progress, say):
-    from .strike import VerifyOptions
-    from .sweep import Sweep, run_sweep
+    from ocp.optimal.strike import VerifyOptions
+    from ocp.sweep import Sweep, run_sweep
 
     sw = study.data["sweep"]
     axes, points = study.sweep_spec()

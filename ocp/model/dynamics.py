@@ -36,8 +36,8 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from .codegen import Evaluator, compilation_enabled, compile_functions
-from .model import Chain
+from ocp.codegen import Evaluator, compilation_enabled, compile_functions
+from ocp.model import Chain
 
 __all__ = ["Dynamics", "dynamics_for", "symbolic_dynamics", "point_kinematics", "point_selector",
            "compiled_dynamics"]

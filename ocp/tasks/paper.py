@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .analysis import amplitude_trend, induced_accelerations, local_maxima, states_at
-from .model import paper_arm
-from .simulate import simulate
+from ocp.analysis import amplitude_trend, induced_accelerations, local_maxima, states_at
+from ocp.model import paper_arm
+from ocp.simulate.forward import simulate
 
 __all__ = ["READINGS", "TAU", "EVENTS", "RTOL", "ATOL", "run_case"]
 

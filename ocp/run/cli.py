@@ -28,7 +28,7 @@ import sys
 import threading
 from pathlib import Path
 
-from .io import EXIT_INTERRUPTED, EXIT_TERMINATED, EXIT_USAGE, StudyError, _Terminated, run_study
+from ocp.io import EXIT_INTERRUPTED, EXIT_TERMINATED, EXIT_USAGE, StudyError, _Terminated, run_study
 
 __all__ = ["main", "build_parser", "EXIT_CODES", "EXIT_OK", "EXIT_ERROR", "EXIT_UNVERIFIED"]
 
@@ -140,7 +140,7 @@ class _InterruptGuard:
 
 
 def _version() -> str:
-    from . import __version__
+    from ocp import __version__
 
     return __version__
 
@@ -242,7 +242,7 @@ def _positive_float(text: str) -> float:
 
 
 def _load(path: Path):
-    from .studyfile import StudyFileError, load_study
+    from ocp.studyfile import StudyFileError, load_study
 
     try:
         return load_study(path)
@@ -251,7 +251,7 @@ def _load(path: Path):
 
 
 def _cmd_run(args, sweep: bool) -> int:
-    from .runner import run_study_file
+    from ocp.run.runner import run_study_file
 
     study = _load(args.study)
     if sweep and study.kind != "sweep":
@@ -298,9 +298,9 @@ def _cmd_animate(args) -> int:
     if src.is_file() and src.suffix.lower() != ".csv":
         raise StudyError(f"{src}: expected a trajectory CSV (.csv) or a result directory")
     try:
-        from .animate import animate
+        from ocp.figures.animate import animate
     except ImportError as exc:
-        raise StudyError(f"ocp animate needs ocp.animate, which cannot be imported here ({exc})") \
+        raise StudyError(f"ocp animate needs ocp.figures.animate, which cannot be imported here ({exc})") \
             from None
     try:
         paths = animate(src, out=args.out, fps=args.fps, fmt=args.fmt, duration=args.duration,
@@ -314,7 +314,7 @@ def _cmd_animate(args) -> int:
 
 
 def _cmd_check(args) -> int:
-    from .studyfile import StudyFileError, load_study
+    from ocp.studyfile import StudyFileError, load_study
 
     bad = 0
     for path in args.studies:

@@ -3,8 +3,8 @@
 A :class:`StrikeProblem` holds everything that defines one torque-limited strike
 (the arm, the horizon, the torque limits, the objective, the initial state and
 the constraints) and nothing about *how* it is solved (mesh, scheme, search,
-verification). It is the unit that :meth:`ocp.strike.StrikeOCP.solve`,
-:func:`ocp.search.multistart` and :mod:`ocp.continuation` take, and the unit of a
+verification). It is the unit that :meth:`ocp.optimal.strike.StrikeOCP.solve`,
+:func:`ocp.optimal.search.multistart` and :mod:`ocp.optimal.continuation` take, and the unit of a
 sweep: frozen, hashable, and round-tripped through plain JSON by
 :meth:`StrikeProblem.to_dict` / :meth:`StrikeProblem.from_dict`.
 
@@ -23,9 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .actuation import joint_names
-from .model import Chain
-from .model import check_real as _real
+from ocp.model import Chain
+from ocp.model import check_real as _real
+from ocp.model.conventions import joint_names
 
 __all__ = ["StrikeProblem", "OBJECTIVES", "DEFAULT_RATE_LIMIT"]
 
@@ -86,7 +86,7 @@ class StrikeProblem:
     rom : (float, float) or mapping joint name -> (float, float), optional, rad
         Ranges of motion along the whole path: bounds on joint angles. Two numbers
         bound the distal joint (the elbow of the two-segment arm); a mapping bounds
-        any joints by name (:func:`ocp.actuation.joint_names`: ``shoulder``,
+        any joints by name (:func:`ocp.model.conventions.joint_names`: ``shoulder``,
         ``elbow``, ``wrist``, ...). The joint angle of joint j >= 2 is the relative
         angle ``q_{j-1} - q_j`` (0 = straight, > 0 flexed, ``alpha - beta`` for the
         elbow); the shoulder's is the upper arm's absolute angle ``q_1``.
@@ -177,7 +177,7 @@ class StrikeProblem:
             if self.a0 is not None:
                 raise ValueError("a0: initial activations need actuators=...")
         else:
-            from .actuators import ArmActuators
+            from ocp.actuators import ArmActuators
 
             if not isinstance(self.actuators, ArmActuators):
                 raise TypeError("actuators: expected an ocp.actuators.ArmActuators, got "
@@ -402,7 +402,7 @@ class StrikeProblem:
         tb = d.get("terminal_bounds_rad")
         act = d.get("actuators")
         if act is not None:
-            from .actuators import ArmActuators
+            from ocp.actuators import ArmActuators
 
             act = ArmActuators.from_dict(act)
         return cls(chain=Chain.from_dict(d["chain"]), horizon=tuple(h) if np.ndim(h) else h,
@@ -452,9 +452,9 @@ class StrikeProblem:
         return np.concatenate([self.x0, self.a0 or ()])
 
     def nlp_inputs(self) -> dict:
-        """Parameters and bounds of :meth:`ocp.transcription.DirectCollocation.solve`.
+        """Parameters and bounds of :meth:`ocp.optimal.transcription.DirectCollocation.solve`.
 
-        Terminal constraint rows (see :func:`ocp.strike.strike_functions`): the joint
+        Terminal constraint rows (see :func:`ocp.optimal.strike.strike_functions`): the joint
         angles (n), the segment angles (n), hand minus target (2), the objective point's
         squared speed and its velocity component along ``direction``.
         """

@@ -4,7 +4,7 @@ Every analysis works for chains of any number of segments ``n >= 2``; the
 two-segment arm keeps its own names (``alpha``/``beta``, shoulder/elbow,
 forearm) and outputs.
 
-Everything here returns numbers or frames; plotting lives in :mod:`ocp.plotting`.
+Everything here returns numbers or frames; plotting lives in :mod:`ocp.figures.plotting`.
 """
 
 from __future__ import annotations
@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .actuation import torque_names
-from .dynamics import dynamics_for
-from .trajectory import Trajectory
+from ocp.model.conventions import torque_names
+from ocp.model.dynamics import dynamics_for
+from ocp.simulate.trajectory import Trajectory
 
 __all__ = ["states_at", "amplitude_trend", "induced_accelerations", "energy_flow",
            "local_maxima", "strike_metrics", "deceleration_causes",
@@ -26,7 +26,7 @@ def states_at(sim, times) -> pd.DataFrame:
 
     Parameters
     ----------
-    sim : ocp.simulate.SimulationResult
+    sim : ocp.simulate.forward.SimulationResult
     times : array_like, s
 
     Returns
@@ -346,7 +346,7 @@ def strike_metrics(traj: Trajectory) -> dict:
 
     Segments are named by ``chain.coordinate_names`` (``alpha``, ``beta`` for the arm,
     ``q1..qn`` by default otherwise), joint torques by
-    :func:`ocp.actuation.torque_names` (``tau_s``, ``tau_e``; ``tau_1..tau_n``), joints
+    :func:`ocp.model.conventions.torque_names` (``tau_s``, ``tau_e``; ``tau_1..tau_n``), joints
     ``j = 1`` (shoulder) .. ``n`` with relative angle ``q_{j-1} - q_j`` (rad, reported
     in deg; 0 is straight, < 0 hyperextension for the arm).
 

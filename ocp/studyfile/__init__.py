@@ -396,7 +396,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "duration_s": Key(_num(0.0, 60.0, lo_open=True), "s", "length of the run", REQUIRED),
         "n_points": Key(_num(2, integer=True), "-", "uniform output points (default "
                         "max(1001, 1000 duration_s + 1))"),
-        "events": Key(_strs, "-", "events to locate (ocp.simulate.EVENTS: straight, joint_extremum, "
+        "events": Key(_strs, "-", "events to locate (ocp.simulate.forward.EVENTS: straight, joint_extremum, "
                       "cm_speed_peak, q1_dot_peak, ...)", ["straight"]),
         "extended_s": Key(_num(0.0, 600.0, lo_open=True), "s", "also an extended run of this length "
                           "(1 ms output spacing) whose joint-angle extrema are located "
@@ -412,7 +412,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "torque_Nm": Key(_nums(), "N m", "constant torques of the reference forward simulation "
                          "(from the task's initial state)", REQUIRED),
         "convention": Key(_choice("joint", "segment"), "-", "as in [simulation]", "joint"),
-        "event": Key(_str, "-", "the event whose first instant is T_ref (ocp.simulate.EVENTS)",
+        "event": Key(_str, "-", "the event whose first instant is T_ref (ocp.simulate.forward.EVENTS)",
                      "straight"),
         "search_s": Key(_num(0.0, 60.0, lo_open=True), "s", "the event is searched in [0, search_s]",
                         1.0),
@@ -425,9 +425,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "interaction": Key(_bool, "-", "induced accelerations per trajectory (interaction/)", True),
         "energy": Key(_bool, "-", "energy flow per trajectory (energy/)", True),
         "starts": Key(_bool, "-", "the table of starts per optimum (starts/)", True),
-        "animation": Key(_bool, "-", "a GIF of every trajectory (animations/, ocp.animate)", False),
+        "animation": Key(_bool, "-", "a GIF of every trajectory (animations/, ocp.figures.animate)", False),
         "sensitivities": Key(_bool, "-", "elasticities of every optimum with respect to every "
-                             "parameter (sensitivities/, ocp.sensitivity)", False),
+                             "parameter (sensitivities/, ocp.optimal.sensitivity)", False),
     },
     "scenarios": {
         "name": Key(_name, "-", "the scenario's name (rows, file names)", REQUIRED),
@@ -669,9 +669,9 @@ class Reference:
     name : str
     t_ref : float, s
         First instant of the event (T_ref).
-    sim : ocp.simulate.SimulationResult
+    sim : ocp.simulate.forward.SimulationResult
         The strike on ``[0, t_ref]`` (``n_points`` uniform points, no events).
-    probe : ocp.simulate.SimulationResult
+    probe : ocp.simulate.forward.SimulationResult
         The run on ``[0, search_s]`` where the event was located.
     hand : (float, float), m
         Hand position at ``t_ref``.
@@ -725,7 +725,7 @@ class Study:
 
     # -- model ---------------------------------------------------------------------------
     def _build_chain(self):
-        from .model import Chain, PointMass, Segment, de_leva_arm, paper_arm
+        from ocp.model import Chain, PointMass, Segment, de_leva_arm, paper_arm
 
         m = self.data["model"]
         if ("preset" in m) == ("segments" in m):
@@ -796,7 +796,7 @@ class Study:
     # -- actuators -----------------------------------------------------------------------
     def _build_actuators(self, a: dict, label: str):
         """``None`` for ideal torque limits (then the problem's ``tau_max``), else an ArmActuators."""
-        from .actuation import joint_names
+        from ocp.model.conventions import joint_names
 
         joints = list(joint_names(self._chain.n))
         if ("tau_max_Nm" in a) == ("preset" in a):
@@ -808,7 +808,7 @@ class Study:
                 self.fail(label, extra[0], "only with preset = \"default\" (ideal torque limits "
                           "have no other parameters)")
             return None
-        from .actuators import default_arm_actuators
+        from ocp.actuators import default_arm_actuators
 
         for k in ("sex", "forearm", "activation"):
             a.setdefault(k, _ACTUATORS[k].default)
@@ -833,7 +833,7 @@ class Study:
         return act
 
     def _tau_max(self, a: dict, label: str):
-        from .actuation import joint_names
+        from ocp.model.conventions import joint_names
 
         joints = list(joint_names(self._chain.n))
         t = a["tau_max_Nm"]
@@ -856,8 +856,8 @@ class Study:
             return None
         if self._reference is not None:
             return self._reference
-        from .dynamics import dynamics_for
-        from .simulate import EVENTS, simulate
+        from ocp.model.dynamics import dynamics_for
+        from ocp.simulate.forward import EVENTS, simulate
 
         n = self._chain.n
         if r["event"] not in EVENTS:
@@ -906,8 +906,8 @@ class Study:
 
     def _build_problem(self, t: dict, act, label: str, act_table: dict | None = None,
                        act_label: str = "actuators"):
-        from .model import human_rom
-        from .problem import StrikeProblem
+        from ocp.model import human_rom
+        from ocp.optimal.problem import StrikeProblem
 
         n = self._chain.n
         if ("horizon_s" in t) == ("horizon_ref" in t):
@@ -1038,7 +1038,7 @@ class Study:
 
     # -- forward ---------------------------------------------------------------------------
     def _check_forward(self):
-        from .simulate import EVENTS
+        from ocp.simulate.forward import EVENTS
 
         s = self.data["simulation"]
         n = self._chain.n
@@ -1053,7 +1053,7 @@ class Study:
             self.fail("simulation", "extended_s", f"must be >= duration_s = {s['duration_s']} s")
 
     def forward_settings(self) -> dict:
-        """What :func:`ocp.simulate.simulate` needs for a forward study: ``t`` (s), ``torque``
+        """What :func:`ocp.simulate.forward.simulate` needs for a forward study: ``t`` (s), ``torque``
         (N m), ``q0`` (rad), ``qd0`` (rad/s or None), ``convention``, ``events``, ``rtol``,
         ``atol``, ``method``, and ``extended_s`` (s or None)."""
         if self.kind != "forward":
@@ -1110,10 +1110,10 @@ class Study:
             names = sorted({k for pt in points for k in pt})
         base = self.problem()
         try:
-            from .parameters import parameter_names, set_parameter
+            from ocp.optimal.parameters import parameter_names, set_parameter
         except ImportError:  # the parameters module is not installed: names are checked by the sweep
             return axes, points
-        from .parameters import get_parameter
+        from ocp.optimal.parameters import get_parameter
 
         known = parameter_names(base)
         for nm in names:
@@ -1136,7 +1136,7 @@ class Study:
                     self.fail("sweep", ("grid." if axes is not None else "points.") + k,
                               f"value {v!r}: {exc}")
         try:  # everything else the sweep checks (distinct values, every point's problem)
-            from .sweep import Sweep
+            from ocp.sweep import Sweep
         except ImportError:
             return axes, points
         try:

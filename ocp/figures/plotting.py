@@ -2,7 +2,7 @@
 
 Every figure draws chains of any number of segments ``n >= 2``: segments are
 labelled by ``chain.coordinate_names`` and joint torques by
-:func:`ocp.actuation.torque_names`; the two-segment arm keeps its own words
+:func:`ocp.model.conventions.torque_names`; the two-segment arm keeps its own words
 (upper arm, forearm, shoulder, elbow).
 
 The backend is left to the caller (the study scripts select the non-interactive
@@ -14,8 +14,8 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .actuation import torque_names
-from .trajectory import Trajectory
+from ocp.model.conventions import torque_names
+from ocp.simulate.trajectory import Trajectory
 
 __all__ = ["stick_figure", "paper_fig3", "joint_angle_long", "overlay_histories",
            "torque_histories", "speed_bars", "interaction_figure", "stick_figures_side_by_side"]

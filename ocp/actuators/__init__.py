@@ -1,7 +1,7 @@
 """Joint actuators: ideal torque sources and Hill-type torque generators.
 
 One concept, one module: what turns a control into the joint torques ``tau``
-(N m) of :mod:`ocp.actuation` (``Q = joint_matrix(n) @ tau``). Every model is
+(N m) of :mod:`ocp.model.conventions` (``Q = joint_matrix(n) @ tau``). Every model is
 a :class:`casadi.Function` whose strength parameters are an *input* (the
 packed vector ``p`` of :meth:`ArmActuators.pack`), so the same Function
 serves an NLP (SX/MX symbols) and a forward simulation (numbers), and a sweep
@@ -102,8 +102,8 @@ from typing import Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from .actuation import joint_matrix
-from .model import check_real as _real
+from ocp.model import check_real as _real
+from ocp.model.conventions import joint_matrix
 
 __all__ = [
     "FV_SMOOTHING", "FV_MAX_ERROR", "TAU_ACT", "TAU_DEACT", "ACT_SMOOTHING",

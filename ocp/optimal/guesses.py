@@ -1,0 +1,152 @@
+"""Seeded starts of the global search: random streams, torque profiles, screening.
+
+:func:`seed_sequence` gives independent random streams; :func:`torque_profiles`
+the seeded control profiles (free-strike, bang-bang, random piecewise levels);
+:func:`screen` scores profiles cheaply by forward simulation, so that the
+search solves the most promising ones.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ocp.optimal.problem import StrikeProblem
+
+__all__ = ["seed_sequence", "torque_profiles", "screen", "distinct_optima"]
+
+
+def seed_sequence(seed, *key: int) -> np.random.SeedSequence:
+    """An independent random stream: ``seed`` (int or SeedSequence) extended by ``key``.
+
+    ``seed_sequence(s, i)`` is the i-th child stream of ``s`` (NumPy's spawn-key
+    mechanism), so streams of different keys never overlap, and the call does not
+    change ``seed`` (unlike :meth:`numpy.random.SeedSequence.spawn`).
+    """
+    if isinstance(seed, np.random.SeedSequence):
+        base, entropy = tuple(seed.spawn_key), seed.entropy
+    else:
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed must be a non-negative integer or a SeedSequence, got {seed!r}")
+        base, entropy = (), int(seed)
+    return np.random.SeedSequence(entropy, spawn_key=base + tuple(int(k) for k in key))
+
+
+def _seed_record(ss: np.random.SeedSequence) -> dict:
+    return {"entropy": int(ss.entropy), "spawn_key": [int(k) for k in ss.spawn_key]}
+
+
+def torque_profiles(n_starts: int, N: int, tau_max, seed, n_control: int | None = None,
+                    max_switches: int = 3, max_levels: int = 6, bounds=None):
+    """Seeded control profiles for the multi-start, with their kinds.
+
+    Parameters
+    ----------
+    n_starts : int
+        Number of profiles (the first is always the free-strike profile: the first
+        control at its upper bound -- full shoulder torque or shoulder flexors fully
+        active -- and the others at rest).
+    N : int
+        Mesh intervals.
+    tau_max : (nu,) N m, or None
+        Symmetric torque limits ``[-tau_max, tau_max]``; or give ``bounds``.
+    seed : int or numpy.random.SeedSequence
+        Seed of the random profiles (see :func:`seed_sequence` for independent streams).
+    n_control : int, optional
+        Columns per profile (N for piecewise-constant, N + 1 for linear controls).
+    max_switches : int
+        Most switches of a bang-bang profile (0 to this many, uniformly).
+    max_levels : int
+        Most levels of a random piecewise profile (2 to this many).
+    bounds : (ndarray (nu,), ndarray (nu,)), optional
+        Lower and upper bounds of each control (activations in [0, 1], ...).
+
+    Returns
+    -------
+    list of (kind, ndarray (nu, n_control))
+        Bang-bang profiles switch each control between its bounds; random profiles
+        hold uniform levels between them. A control with equal bounds stays there.
+    """
+    rng = np.random.default_rng(seed)
+    if bounds is None:
+        tau_max = np.asarray(tau_max, float)
+        lb, ub = -tau_max, tau_max
+    else:
+        lb, ub = (np.asarray(b, float).reshape(-1) for b in bounds)
+    nu = lb.size
+    m = n_control or N
+    s = (np.arange(m) + 0.5) / m  # normalised interval midpoints
+    rest = np.clip(0.0, lb, ub)
+    out = []
+    U0 = np.repeat(rest[:, None], m, axis=1)
+    U0[0] = ub[0]
+    out.append(("simulation", U0))
+    for i in range(1, n_starts):
+        kind = "bang" if i % 2 == 1 else "random"
+        U = np.repeat(rest[:, None], m, axis=1)
+        for a in range(nu):
+            if lb[a] == ub[a]:
+                continue
+            sym = lb[a] == -ub[a]  # symmetric: ub * level, as the levels are drawn
+            if kind == "bang":
+                sw = np.sort(rng.uniform(0, 1, rng.integers(0, max_switches + 1)))
+                sign = rng.choice([-1.0, 1.0]) * (-1.0) ** np.searchsorted(sw, s)
+                U[a] = ub[a] * sign if sym else np.where(sign > 0, ub[a], lb[a])
+            else:
+                levels = rng.uniform(-1, 1, rng.integers(2, max_levels + 1))
+                lev = levels[np.minimum((s * levels.size).astype(int), levels.size - 1)]
+                U[a] = ub[a] * lev if sym else lb[a] + 0.5 * (lev + 1) * (ub[a] - lb[a])
+        out.append((kind, U))
+    return out
+
+
+def _compress(U: np.ndarray, T: float):
+    """Piecewise-constant mesh profile (nu, N) -> knots and values of its constant runs."""
+    N = U.shape[1]
+    change = np.flatnonzero(np.any(np.diff(U, axis=1) != 0, axis=0)) + 1
+    starts = np.concatenate([[0], change])
+    knots = np.concatenate([starts / N * T, [T]])
+    return knots, U[:, starts].T
+
+
+def screen(problem: StrikeProblem, profiles, rtol: float = 1e-6) -> np.ndarray:
+    """Score torque profiles by forward simulation (cheap, loose tolerance).
+
+    Score: the objective's speed at the nominal final time (m/s; the objective point's
+    speed or its component along the direction), minus 20 m/s per radian by which any
+    joint angle leaves its range of motion on a 41-point grid. Profiles whose
+    simulation fails score ``-inf``.
+    """
+    from ocp.optimal.strike import strike_functions
+    from ocp.simulate.forward import simulate
+    from ocp.simulate.inputs import Piecewise
+
+    chain, n = problem.chain, problem.n
+    x0, T = np.asarray(problem.x0), problem.nominal_horizon
+    lo, hi = problem.joint_bounds("path")
+    point = strike_functions(n).point
+    p, target = chain.param_vector(), problem.target_vector()
+    t_out = np.linspace(0.0, T, 41)
+    scores = np.full(len(profiles), -np.inf)
+    for i, U in enumerate(profiles):
+        knots, vals = _compress(U, T)
+        try:
+            sim = simulate(chain, t_out, Piecewise(knots, vals) if len(knots) > 2 else vals[0],
+                           x0[:n], x0[n:], events=(), rtol=rtol, atol=rtol,
+                           actuators=problem.actuators, a0=problem.a0)
+        except RuntimeError:
+            continue
+        vel = np.asarray(point(np.r_[sim.q[-1], sim.qd[-1]], p, target)[1]).ravel()
+        sp = vel @ np.asarray(problem.direction) if problem.direction else np.linalg.norm(vel)
+        jang = np.column_stack([sim.q[:, 0], sim.q[:, :-1] - sim.q[:, 1:]])
+        pen = (np.maximum(lo - jang, 0).max(axis=0) + np.maximum(jang - hi, 0).max(axis=0)).sum()
+        scores[i] = sp - 20.0 * pen
+    return scores
+
+
+def distinct_optima(values, rel_tol: float = 1e-3) -> list[float]:
+    """Distinct values (descending) among ``values``, merging those within ``rel_tol``."""
+    out: list[float] = []
+    for v in sorted((float(v) for v in values if np.isfinite(v)), reverse=True):
+        if not out or abs(v - out[-1]) > rel_tol * max(abs(out[-1]), 1e-9):
+            out.append(v)
+    return out

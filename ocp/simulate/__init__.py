@@ -1,0 +1,14 @@
+"""The forward path: inputs, the adaptive integrator and trajectories.
+
+``inputs`` (torque inputs: constants, piecewise profiles, functions of time),
+``forward`` (:func:`simulate`: CVODES/IDAS on the Lagrangian ODE, events,
+locked joints, actuators), ``trajectory`` (:class:`Trajectory`, the common
+record of a strike from simulation or collocation).
+"""
+
+from ocp.simulate.forward import SimulationResult, simulate
+from ocp.simulate.inputs import Constant, Piecewise, TimeFunction, as_input
+from ocp.simulate.trajectory import Trajectory
+
+__all__ = ["simulate", "SimulationResult", "Trajectory", "Constant", "Piecewise", "TimeFunction",
+           "as_input"]
