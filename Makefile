@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test bench install clean
+.PHONY: run test test-unit test-e2e bench install clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -25,6 +25,13 @@ run: $(STAMP)
 # --dist loadfile: a test file's module-scoped fixtures (the studies' --quick runs) run once
 test: $(STAMP)
 	MPLBACKEND=Agg $(PY) -m pytest -n auto --dist loadfile
+
+# the tiers (tests/conftest.py): library tests alone (under a minute), end-to-end runs alone
+test-unit: $(STAMP)
+	MPLBACKEND=Agg $(PY) -m pytest -n auto --dist loadfile -m unit
+
+test-e2e: $(STAMP)
+	MPLBACKEND=Agg $(PY) -m pytest -n auto --dist loadfile -m e2e
 
 bench: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[bench]'
