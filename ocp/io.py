@@ -1,7 +1,9 @@
 """Study outputs: atomic result directories, provenance metadata, and the study entry point.
 
 * :func:`atomic_output_dir`: results appear complete or not at all;
-* :func:`check_writable`: the output place is checked before any computing;
+* :func:`check_output`: the output place is checked before any computing, and a
+  folder that is not an earlier result of the same study is never replaced;
+* :func:`check_writable`: the same check of the file system alone;
 * :func:`write_json`: strict JSON (NaN and infinities become ``null``);
 * :func:`run_study`: runs a study's ``main`` with one-line errors and Ctrl-C handling
   (exit status 130, results left as they were).
@@ -22,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["atomic_output_dir", "check_writable", "default_output", "versions", "write_json", "to_json_safe",
+__all__ = ["atomic_output_dir", "check_output", "check_writable", "result_owner", "RESULT_MARKER",
+           "default_output", "versions", "write_json", "to_json_safe",
            "run_study", "StudyError", "EXIT_INTERRUPTED", "EXIT_TERMINATED", "EXIT_USAGE"]
 
 #: Exit status of a study interrupted by Ctrl-C (128 + SIGINT), and of a usage error.
@@ -54,7 +57,11 @@ def check_writable(out: str | Path) -> Path:
     (where :func:`atomic_output_dir` will write). Raises :class:`StudyError` with one
     line saying what to do.
     """
-    out = Path(out)
+    out = Path(out).expanduser().resolve()
+    blocker = _parent_file(out)
+    if blocker is not None:
+        raise StudyError(f"cannot write results to {out}: {blocker} is a file, not a directory; "
+                         "choose another --out")
     if out.exists() and not out.is_dir():
         raise StudyError(f"cannot write results to {out}: it exists and is not a directory; "
                          "choose another --out")
@@ -69,6 +76,106 @@ def check_writable(out: str | Path) -> Path:
     if out.exists() and not os.access(out, os.W_OK | os.X_OK):
         raise StudyError(f"cannot replace {out}: permission denied; choose another --out")
     return out
+
+
+#: The file that marks a directory as a result of this package (written by
+#: :func:`atomic_output_dir`): JSON ``{"study": name, "producer": what wrote it}``.
+RESULT_MARKER = ".ocp-result.json"
+
+_LISTED = 6  # entries named when refusing a folder
+
+
+def _parent_file(out: Path) -> Path | None:
+    """The first existing ancestor of ``out`` that is a file (then ``out`` cannot exist)."""
+    for anc in reversed(out.parents):
+        if anc.exists() and not anc.is_dir():
+            return anc
+    return None
+
+
+def result_owner(out: str | Path) -> dict | None:
+    """What wrote the result directory ``out``: ``{"study": ..., "producer": ...}``.
+
+    Read from its :data:`RESULT_MARKER`, or for results written before the marker
+    existed, from the ``study`` field of its ``summary.json`` (producer ``None``).
+    ``None`` when ``out`` is not a result directory of this package.
+    """
+    out = Path(out)
+    for name, key in ((RESULT_MARKER, None), ("summary.json", "study")):
+        f = out / name
+        if not f.is_file():
+            continue
+        try:
+            data = json.loads(f.read_text())
+        except (OSError, ValueError, UnicodeDecodeError):
+            continue
+        if isinstance(data, dict) and isinstance(data.get("study"), str):
+            return {"study": data["study"], "producer": data.get("producer") if key is None else None}
+    return None
+
+
+def _listing(out: Path) -> str:
+    names = sorted(p.name + ("/" if p.is_dir() else "") for p in out.iterdir())
+    more = f", ... ({len(names)} entries)" if len(names) > _LISTED else ""
+    return ", ".join(names[:_LISTED]) + more
+
+
+def check_output(out: str | Path, study: str, *, replace: bool = True, protect=(),
+                 option: str = "--out") -> Path:
+    """Check, before any computing, that a result of ``study`` may be written at ``out``.
+
+    ``out`` is resolved (``.`` and relative paths work). Accepted: a new path, an empty
+    directory, or an earlier result of the same ``study`` (its :data:`RESULT_MARKER`, or
+    a ``summary.json`` naming it) when ``replace`` is true. Refused with a
+    :class:`StudyError` that says what the folder holds and how to proceed: a file; a
+    path under a file; a folder holding any of ``protect`` (for instance the study file
+    itself, whatever ``replace`` says); a non-empty folder that is not a result of
+    ``study``; an earlier result when ``replace`` is false (``ocp run`` without
+    ``--force``). Then the file system is checked as by :func:`check_writable`.
+
+    Parameters
+    ----------
+    out : str or Path
+        The result directory.
+    study : str
+        The study's name (as its ``summary.json`` and marker record it).
+    replace : bool
+        Whether an earlier result of the same study may be replaced.
+    protect : iterable of paths
+        Files a result must never replace (the run's own inputs).
+    option : str
+        The option that named ``out``, for the messages.
+
+    Returns
+    -------
+    Path
+        ``out``, resolved.
+    """
+    out = Path(out).expanduser().resolve()
+    blocker = _parent_file(out)
+    if blocker is not None:
+        raise StudyError(f"cannot write results to {out}: {blocker} is a file, not a directory; "
+                         f"choose another {option}")
+    if out.exists() and not out.is_dir():
+        raise StudyError(f"cannot write results to {out}: it exists and is not a directory; "
+                         f"choose another {option}")
+    if out.is_dir():
+        for p in protect:
+            p = Path(p).expanduser().resolve()
+            if p == out or out in p.parents:
+                raise StudyError(f"cannot write results to {out}: it holds {p}, an input of this run, "
+                                 f"which results never replace; choose another {option} (a new folder)")
+        if any(out.iterdir()):
+            owner = result_owner(out)
+            if owner is None or owner["study"] != study:
+                what = (f"the results of another study ({owner['study']!r})" if owner is not None
+                        else f"files that are not results of this package ({_listing(out)})")
+                raise StudyError(f"cannot write results to {out}: it holds {what}, which a run never "
+                                 f"deletes; choose an empty or new {option}")
+            if not replace:
+                raise StudyError(f"{out} holds an earlier result of study {study!r}; give --force to "
+                                 f"replace it, or choose another {option}")
+    return check_writable(out)
 
 
 def run_study(main, argv=None, name: str | None = None) -> int:
@@ -104,8 +211,13 @@ def run_study(main, argv=None, name: str | None = None) -> int:
 
 
 @contextlib.contextmanager
-def atomic_output_dir(out: str | Path):
+def atomic_output_dir(out: str | Path, study: str | None = None, producer: str | None = None):
     """Yield a temporary directory that replaces ``out`` only if the block succeeds.
+
+    With ``study``, the result gets its :data:`RESULT_MARKER` (``study`` and
+    ``producer``), by which :func:`check_output` recognises it later. ``out`` is
+    resolved first (``.`` works). Check ``out`` with :func:`check_output` before
+    computing: this function replaces whatever is there.
 
     The temporary directory is a sibling of ``out`` (same file system), so the
     final move is a rename; on any exception (Ctrl-C included) it is deleted and
@@ -113,13 +225,15 @@ def atomic_output_dir(out: str | Path):
     (``0777`` less the umask), and if the final rename fails the previous results
     are put back.
     """
-    out = Path(out)
+    out = Path(out).expanduser().resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".tmp-{out.name}-", dir=out.parent))
     umask = os.umask(0)
     os.umask(umask)
     os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it private (0700)
     try:
+        if study is not None:
+            (tmp / RESULT_MARKER).write_text(json.dumps({"study": study, "producer": producer}) + "\n")
         yield tmp
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

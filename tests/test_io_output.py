@@ -1,0 +1,94 @@
+"""Result folders (ocp.io): a run never deletes what it did not write.
+
+Each test builds the folder a user might point ``--out`` at and checks that
+:func:`check_output` refuses it (before any computing) with a message that names what
+the folder holds and what to do, or accepts it; and that :func:`atomic_output_dir`
+marks its results so that the next run recognises them.
+"""
+
+import json
+import os
+
+import pytest
+
+from ocp.io import RESULT_MARKER, StudyError, atomic_output_dir, check_output, result_owner
+
+
+def _result(path, study):
+    with atomic_output_dir(path, study=study, producer="test") as tmp:
+        (tmp / "table.csv").write_text("a\n1\n")
+    return path
+
+
+def test_a_new_or_empty_folder_is_accepted_and_resolved(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert check_output("new", "s") == tmp_path / "new"
+    (tmp_path / "empty").mkdir()
+    assert check_output("empty", "s") == tmp_path / "empty"
+
+
+def test_the_current_directory_with_files_is_refused_at_once_and_nothing_is_left(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "keep.txt").write_text("mine")
+    with pytest.raises(StudyError, match=r"keep\.txt.*never deletes; choose an empty or new --out"):
+        check_output(".", "s")
+    assert sorted(os.listdir(tmp_path)) == ["keep.txt"]  # no probe or temporary directory left
+
+
+def test_a_folder_of_the_users_files_is_refused_and_kept(tmp_path):
+    out = tmp_path / "mine"
+    (out / "sub").mkdir(parents=True)
+    (out / "keep.txt").write_text("mine")
+    with pytest.raises(StudyError, match=r"files that are not results of this package \(keep\.txt, sub/\)"):
+        check_output(out, "s")
+    assert (out / "keep.txt").read_text() == "mine" and (out / "sub").is_dir()
+
+
+def test_a_folder_holding_the_study_file_is_refused_even_when_replacing(tmp_path):
+    out = _result(tmp_path / "res", "s")
+    study = out / "study.toml"
+    study.write_text("[study]\n")
+    with pytest.raises(StudyError, match=r"it holds .*study\.toml, an input of this run"):
+        check_output(out, "s", replace=True, protect=[study])
+
+
+def test_an_earlier_result_is_replaced_only_when_asked(tmp_path):
+    out = _result(tmp_path / "res", "s")
+    assert result_owner(out) == {"study": "s", "producer": "test"}
+    assert check_output(out, "s", replace=True) == out
+    with pytest.raises(StudyError, match=r"earlier result of study 's'; give --force to replace it"):
+        check_output(out, "s", replace=False)
+
+
+def test_another_studys_result_is_refused(tmp_path):
+    out = _result(tmp_path / "res", "other")
+    with pytest.raises(StudyError, match=r"results of another study \('other'\)"):
+        check_output(out, "s")
+
+
+def test_results_written_before_the_marker_are_recognised_by_their_summary(tmp_path):
+    out = tmp_path / "legacy"
+    out.mkdir()
+    (out / "summary.json").write_text(json.dumps({"study": "s", "quick": False}))
+    assert result_owner(out) == {"study": "s", "producer": None}
+    assert check_output(out, "s") == out
+
+
+def test_a_path_under_a_file_says_which_file(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    with pytest.raises(StudyError, match=r"file is a file, not a directory"):
+        check_output(f / "sub", "s")
+    with pytest.raises(StudyError, match=r"it exists and is not a directory"):
+        check_output(f, "s")
+
+
+def test_the_marker_is_in_the_result_and_a_failed_run_leaves_the_old_result(tmp_path):
+    out = _result(tmp_path / "res", "s")
+    assert json.loads((out / RESULT_MARKER).read_text())["study"] == "s"
+    with pytest.raises(RuntimeError):
+        with atomic_output_dir(out, study="s") as tmp:
+            (tmp / "table.csv").write_text("half")
+            raise RuntimeError("boom")
+    assert (out / "table.csv").read_text() == "a\n1\n"
+    assert sorted(p.name for p in out.parent.iterdir()) == ["res"]  # no temporary left
