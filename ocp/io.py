@@ -26,7 +26,7 @@ import numpy as np
 
 __all__ = ["atomic_output_dir", "check_output", "check_writable", "result_owner", "RESULT_MARKER",
            "default_output", "versions", "write_json", "to_json_safe",
-           "run_study", "StudyError", "EXIT_INTERRUPTED", "EXIT_TERMINATED", "EXIT_USAGE"]
+           "run_study", "exit_process", "StudyError", "EXIT_INTERRUPTED", "EXIT_TERMINATED", "EXIT_USAGE"]
 
 #: Exit status of a study interrupted by Ctrl-C (128 + SIGINT), and of a usage error.
 EXIT_INTERRUPTED = 130
@@ -176,6 +176,35 @@ def check_output(out: str | Path, study: str, *, replace: bool = True, protect=(
                 raise StudyError(f"{out} holds an earlier result of study {study!r}; give --force to "
                                  f"replace it, or choose another {option}")
     return check_writable(out)
+
+
+#: Seconds an exiting process may spend in the interpreter's shutdown (joining worker
+#: threads and processes) before :func:`exit_process` ends it.
+EXIT_GRACE_S = 10.0
+
+
+def exit_process(code: int, grace_s: float = EXIT_GRACE_S):
+    """End the process with ``code``, whatever its worker threads do: the script entry.
+
+    ``sys.exit(code)`` runs the interpreter's shutdown, which joins executor threads
+    (``concurrent.futures`` at exit); after a signal those may wait for worker processes
+    that are already gone, and the process never ends. A daemon timer started here ends
+    it with ``os._exit(code)`` (streams flushed) if the shutdown has not finished after
+    ``grace_s`` seconds; a normal shutdown finishes first and the timer dies with it.
+    Use it in ``if __name__ == "__main__"`` blocks, never in library code.
+    """
+    import threading
+
+    def force():
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()
+        os._exit(code)
+
+    timer = threading.Timer(grace_s, force)
+    timer.daemon = True
+    timer.start()
+    sys.exit(code)
 
 
 def run_study(main, argv=None, name: str | None = None) -> int:

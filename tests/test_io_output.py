@@ -92,3 +92,26 @@ def test_the_marker_is_in_the_result_and_a_failed_run_leaves_the_old_result(tmp_
             raise RuntimeError("boom")
     assert (out / "table.csv").read_text() == "a\n1\n"
     assert sorted(p.name for p in out.parent.iterdir()) == ["res"]  # no temporary left
+
+
+def test_exit_process_ends_a_process_whose_shutdown_hangs(tmp_path):
+    """A non-daemon thread that never ends stands for an executor thread joining workers
+    that are gone (the orphaned study of the reliability issue): sys.exit alone would hang
+    forever; exit_process ends the process with its code after the grace period. The wait
+    is for the process to end, with a 60 s deadline (a loaded machine), not a fixed sleep."""
+    import subprocess
+    import sys
+
+    code = ("import threading, time\n"
+            "from ocp.io import exit_process\n"
+            "threading.Thread(target=lambda: threading.Event().wait()).start()\n"
+            "print('ready', flush=True)\n"
+            "exit_process(143, grace_s=0.5)\n")
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout.readline().strip() == "ready"
+        assert p.wait(timeout=60) == 143
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()

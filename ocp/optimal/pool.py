@@ -116,13 +116,19 @@ class WorkerPool:
 
     def terminate(self):
         """Stop the workers at once (after Ctrl-C or an error): no waiting on their tasks."""
-        procs = list(getattr(self.executor, "_processes", {}).values())
+        procs = list((getattr(self.executor, "_processes", None) or {}).values())
+        manager = getattr(self.executor, "_executor_manager_thread", None)
         self.executor.shutdown(wait=False, cancel_futures=True)
         for proc in procs:
             if proc.is_alive():
                 proc.terminate()
         for proc in procs:
             proc.join(timeout=5)
+            if proc.is_alive():  # ignored SIGTERM: no waiting at the interpreter's exit
+                proc.kill()
+                proc.join(timeout=5)
+        if manager is not None and manager.is_alive():
+            manager.join(timeout=5)  # it sees the workers gone and ends; never left for exit
 
     def __enter__(self):
         return self
