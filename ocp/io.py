@@ -25,7 +25,8 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["atomic_output_dir", "check_output", "check_writable", "result_owner", "RESULT_MARKER",
-           "default_output", "versions", "write_json", "to_json_safe",
+           "default_output", "versions", "write_json", "write_csv", "thin_rows", "to_json_safe",
+           "RESULT_DIGITS",
            "run_study", "exit_process", "StudyError", "EXIT_INTERRUPTED", "EXIT_TERMINATED", "EXIT_USAGE"]
 
 #: Exit status of a study interrupted by Ctrl-C (128 + SIGINT), and of a usage error.
@@ -293,27 +294,68 @@ def versions() -> dict:
     return out
 
 
-def to_json_safe(o):
-    """``o`` with numpy values, tuples and paths converted and NaN/inf as None."""
+#: Significant digits of the floats in result tables and summaries (:func:`write_csv`,
+#: ``write_json(..., digits=RESULT_DIGITS)``): more than any result carries (solver
+#: tolerances 1e-8 to 1e-10), far fewer bytes than the 17 of a full repr.
+RESULT_DIGITS = 10
+
+
+def _round(x: float, digits: int | None) -> float:
+    return x if digits is None or x == 0.0 else float(f"{x:.{digits}g}")
+
+
+def to_json_safe(o, digits: int | None = None):
+    """``o`` with numpy values, tuples and paths converted and NaN/inf as None.
+
+    With ``digits``, floats are rounded to that many significant digits."""
     if isinstance(o, dict):
-        return {str(k): to_json_safe(v) for k, v in o.items()}
+        return {str(k): to_json_safe(v, digits) for k, v in o.items()}
     if isinstance(o, (list, tuple)):
-        return [to_json_safe(v) for v in o]
+        return [to_json_safe(v, digits) for v in o]
     if isinstance(o, np.ndarray):
-        return to_json_safe(o.tolist())
+        return to_json_safe(o.tolist(), digits)
     if isinstance(o, np.generic):
-        return to_json_safe(o.item())
+        return to_json_safe(o.item(), digits)
     if isinstance(o, float):
-        return o if math.isfinite(o) else None
+        return _round(o, digits) if math.isfinite(o) else None
     if isinstance(o, Path):
         return str(o)
     if o is None or isinstance(o, (str, int, bool)):
         return o
     if hasattr(o, "to_dict"):
-        return to_json_safe(o.to_dict())
+        return to_json_safe(o.to_dict(), digits)
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
-def write_json(path: str | Path, data: dict) -> None:
-    """Write ``data`` as indented, strict JSON (numpy values converted, NaN as null)."""
-    Path(path).write_text(json.dumps(to_json_safe(data), indent=2, allow_nan=False) + "\n")
+def write_json(path: str | Path, data: dict, digits: int | None = None) -> None:
+    """Write ``data`` as indented, strict JSON (numpy values converted, NaN as null).
+
+    ``digits``: round floats to that many significant digits (results: ``RESULT_DIGITS``);
+    ``None`` keeps every digit (records read back for computing, such as sweep points)."""
+    Path(path).write_text(json.dumps(to_json_safe(data, digits), indent=2, allow_nan=False) + "\n")
+
+
+def thin_rows(df, max_rows: int):
+    """Every k-th row of ``df`` and its last, at most ``max_rows`` rows (rows unchanged).
+
+    A trajectory written for plotting and checking keeps its first and last instant and
+    evenly spaced rows of the integrator's output between them; every kept row is a row
+    of ``df``, so its numbers are the computed ones, not interpolated."""
+    n = len(df)
+    if max_rows < 2:
+        raise ValueError(f"max_rows must be >= 2, got {max_rows!r}")
+    if n <= max_rows:
+        return df
+    k = math.ceil((n - 1) / (max_rows - 1))
+    idx = list(range(0, n - 1, k)) + [n - 1]
+    return df.iloc[idx]
+
+
+def write_csv(df, path: str | Path, *, digits: int = RESULT_DIGITS, max_rows: int | None = None) -> None:
+    """Write a result table: floats with ``digits`` significant digits, no index.
+
+    ``max_rows``: thin a long trajectory to at most that many of its own rows
+    (:func:`thin_rows`)."""
+    if max_rows is not None:
+        df = thin_rows(df, max_rows)
+    df.to_csv(path, index=False, float_format=f"%.{digits}g")

@@ -9,6 +9,7 @@ marks its results so that the next run recognises them.
 import json
 import os
 
+import numpy as np
 import pytest
 
 from ocp.io import RESULT_MARKER, StudyError, atomic_output_dir, check_output, result_owner
@@ -115,3 +116,32 @@ def test_exit_process_ends_a_process_whose_shutdown_hangs(tmp_path):
         if p.poll() is None:
             p.kill()
             p.wait()
+
+
+def test_write_csv_keeps_ten_significant_digits_and_thins_to_own_rows(tmp_path):
+    import numpy as np
+    import pandas as pd
+
+    from ocp.io import thin_rows, write_csv
+
+    t = np.linspace(0.0, 1.0, 1001)
+    df = pd.DataFrame({"t": t, "x": np.pi * (1 + t), "k": np.arange(t.size)})
+    write_csv(df, tmp_path / "a.csv", max_rows=201)
+    back = pd.read_csv(tmp_path / "a.csv")
+    assert len(back) <= 201 and back["t"].iloc[0] == 0.0 and back["t"].iloc[-1] == 1.0
+    rows = np.searchsorted(t, back["t"].to_numpy())  # every kept row is one of the computed rows
+    np.testing.assert_allclose(back["t"], t[rows], rtol=1e-10, atol=0)
+    np.testing.assert_allclose(back["x"], df["x"].to_numpy()[rows], rtol=6e-10, atol=0)  # 10 digits
+    assert (back["k"].to_numpy() == rows).all()  # integers untouched
+    assert len(thin_rows(df, 2000)) == 1001 and len(thin_rows(df, 2)) == 2
+    with pytest.raises(ValueError, match="max_rows must be >= 2"):
+        thin_rows(df, 1)
+
+
+def test_write_json_rounds_only_when_asked(tmp_path):
+    from ocp.io import write_json
+
+    write_json(tmp_path / "a.json", {"x": np.pi, "y": [1 / 3, float("nan")]}, digits=10)
+    write_json(tmp_path / "b.json", {"x": np.pi})
+    assert json.loads((tmp_path / "a.json").read_text()) == {"x": 3.141592654, "y": [0.3333333333, None]}
+    assert json.loads((tmp_path / "b.json").read_text()) == {"x": np.pi}
