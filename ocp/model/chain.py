@@ -33,20 +33,23 @@ from typing import Sequence
 
 import numpy as np
 
+from ocp.errors import FieldError
+
 __all__ = ["Segment", "PointMass", "Chain", "G_EARTH", "check_real"]
 
 #: Gravitational acceleration used by the paper, m/s^2.
 G_EARTH = 9.81
 
 
-def check_real(value, name: str) -> float:
-    """``value`` as a finite float, else a ValueError naming ``name`` (shared validation)."""
+def check_real(value, name: str, field: str | None = None) -> float:
+    """``value`` as a finite float, else a :class:`~ocp.errors.FieldError` (a ValueError)
+    naming ``name`` in its message, about ``field`` (default ``name``; shared validation)."""
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, got {value!r}") from None
+        raise FieldError(field or name, f"{name} must be a real number, got {value!r}") from None
     if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {v}")
+        raise FieldError(field or name, f"{name} must be finite, got {v}")
     return v
 
 
@@ -77,21 +80,21 @@ class Segment:
 
     def __post_init__(self) -> None:
         n = self.name
-        length = check_real(self.length, f"{n}.length")
-        mass = check_real(self.mass, f"{n}.mass")
-        com = check_real(self.com, f"{n}.com")
-        inertia = check_real(self.inertia, f"{n}.inertia")
+        length = check_real(self.length, f"{n}.length", "length")
+        mass = check_real(self.mass, f"{n}.mass", "mass")
+        com = check_real(self.com, f"{n}.com", "com")
+        inertia = check_real(self.inertia, f"{n}.inertia", "inertia")
         if length <= 0:
-            raise ValueError(f"{n}.length must be > 0 m, got {length}")
+            raise FieldError("length", f"{n}.length must be > 0 m, got {length}")
         if mass <= 0:
-            raise ValueError(f"{n}.mass must be > 0 kg, got {mass}")
+            raise FieldError("mass", f"{n}.mass must be > 0 kg, got {mass}")
         if not 0.0 <= com <= length:
-            raise ValueError(
-                f"{n}.com must lie on the segment, 0 <= com <= length = {length} m, "
+            raise FieldError(
+                "com", f"{n}.com must lie on the segment, 0 <= com <= length = {length} m, "
                 f"got {com}: give the CM distance from the proximal joint in metres"
             )
         if inertia < 0:
-            raise ValueError(f"{n}.inertia must be >= 0 kg m^2 (about the CM), got {inertia}")
+            raise FieldError("inertia", f"{n}.inertia must be >= 0 kg m^2 (about the CM), got {inertia}")
         for attr, val in (("length", length), ("mass", mass), ("com", com), ("inertia", inertia)):
             object.__setattr__(self, attr, val)
 
@@ -128,26 +131,26 @@ class PointMass:
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
-            raise ValueError(f"point mass name must be a non-empty string, got {self.name!r}")
+            raise FieldError("name", f"point mass name must be a non-empty string, got {self.name!r}")
         who = f"point mass {self.name!r}"
         if isinstance(self.segment, bool):
-            raise ValueError(f"{who}: segment must be a segment index (int, 0-based, proximal "
+            raise FieldError("segment", f"{who}: segment must be a segment index (int, 0-based, proximal "
                              f"first), got {self.segment!r}")
         try:
             k = operator.index(self.segment)
         except TypeError:
-            raise ValueError(f"{who}: segment must be a segment index (int, 0-based, proximal "
+            raise FieldError("segment", f"{who}: segment must be a segment index (int, 0-based, proximal "
                              f"first), got {self.segment!r}") from None
         if k < 0:
-            raise ValueError(f"{who}: segment must be a segment index >= 0 (0-based, proximal "
+            raise FieldError("segment", f"{who}: segment must be a segment index >= 0 (0-based, proximal "
                              f"first), got {k}")
-        distance = check_real(self.distance, f"{who}: distance")
-        mass = check_real(self.mass, f"{who}: mass")
+        distance = check_real(self.distance, f"{who}: distance", "distance")
+        mass = check_real(self.mass, f"{who}: mass", "mass")
         if distance < 0:
-            raise ValueError(f"{who}: distance must lie on its segment, 0 <= distance <= length, "
+            raise FieldError("distance", f"{who}: distance must lie on its segment, 0 <= distance <= length, "
                              f"measured from the segment's proximal joint in m; got {distance}")
         if mass <= 0:
-            raise ValueError(f"{who}: mass must be > 0 kg, got {mass}")
+            raise FieldError("mass", f"{who}: mass must be > 0 kg, got {mass}")
         object.__setattr__(self, "segment", int(k))
         object.__setattr__(self, "distance", distance)
         object.__setattr__(self, "mass", mass)
@@ -203,20 +206,20 @@ class Chain:
     def __post_init__(self) -> None:
         segs = tuple(self.segments)
         if len(segs) < 2:
-            raise ValueError(f"segments: a chain needs at least 2 segments, got {len(segs)}")
+            raise FieldError("segments", f"segments: a chain needs at least 2 segments, got {len(segs)}")
         for s in segs:
             if not isinstance(s, Segment):
                 raise TypeError(f"segments: expected Segment instances, got {type(s).__name__}")
         g = check_real(self.g, "g")
         if g < 0:
-            raise ValueError(f"g must be >= 0 m/s^2 (gravity acts along -y), got {g}")
+            raise FieldError("g", f"g must be >= 0 m/s^2 (gravity acts along -y), got {g}")
         names = tuple(self.coordinate_names) or (
             ("alpha", "beta") if len(segs) == 2 else tuple(f"q{i + 1}" for i in range(len(segs)))
         )
         if len(names) != len(segs):
-            raise ValueError(
-                f"coordinate_names: expected {len(segs)} names, one per segment, got {len(names)}"
-            )
+            raise FieldError(
+                "coordinate_names",
+                f"coordinate_names: expected {len(segs)} names, one per segment, got {len(names)}")
         pms = self.point_masses
         if isinstance(pms, PointMass):
             pms = (pms,)
@@ -227,17 +230,18 @@ class Chain:
                 raise TypeError(f"point_masses: expected PointMass instances, got "
                                 f"{type(pm).__name__}")
             if pm.name in seen:
-                raise ValueError(f"point_masses: name {pm.name!r} is used by more than one point "
-                                 "mass; point-mass names must be unique")
+                raise FieldError("point_masses", f"point_masses: name {pm.name!r} is used by more "
+                                 "than one point mass; point-mass names must be unique")
             seen.add(pm.name)
             if pm.segment >= len(segs):
-                raise ValueError(
-                    f"point mass {pm.name!r}: segment = {pm.segment} is out of range; the chain "
-                    f"has {len(segs)} segments, indices 0..{len(segs) - 1} (0-based, proximal first)")
+                raise FieldError(
+                    "point_masses", f"point mass {pm.name!r}: segment = {pm.segment} is out of "
+                    f"range; the chain has {len(segs)} segments, indices 0..{len(segs) - 1} "
+                    "(0-based, proximal first)")
             seg = segs[pm.segment]
             if pm.distance > seg.length:
-                raise ValueError(
-                    f"point mass {pm.name!r}: distance = {pm.distance} m lies off its segment "
+                raise FieldError(
+                    "point_masses", f"point mass {pm.name!r}: distance = {pm.distance} m lies off its segment "
                     f"{pm.segment} ({seg.name}, length {seg.length} m): it must lie on the "
                     "segment, 0 <= distance <= length, measured from the proximal joint")
         object.__setattr__(self, "segments", segs)
@@ -276,8 +280,8 @@ class Chain:
             if own > tol * m * L * L:
                 continue
             if j == n - 1:
-                raise ValueError(
-                    f"segment {j} ({segs[j].name}): I + m c^2 = {own:.3g} kg m^2 after lumping "
+                raise FieldError(
+                    "segments", f"segment {j} ({segs[j].name}): I + m c^2 = {own:.3g} kg m^2 after lumping "
                     "its point masses; the last segment needs I + m c^2 > 0 (an inertia about "
                     "its CM, or mass away from its proximal joint), otherwise the mass matrix "
                     "is singular")
@@ -288,8 +292,8 @@ class Chain:
                     break  # segment k cannot stay at rest: no zero-energy motion from j
                 if ck >= Lk * (1 - tol) or k == n - 1:
                     distal = ", ".join(s.name for s in segs[j + 1:k + 1])
-                    raise ValueError(
-                        f"segment {j} ({segs[j].name}) has I + m c^2 = 0 after lumping (no "
+                    raise FieldError(
+                        "segments", f"segment {j} ({segs[j].name}) has I + m c^2 = 0 after lumping (no "
                         f"inertia, all its mass on its proximal joint) and the segment(s) "
                         f"distal to it ({distal}) have no inertia about their CMs: the mass "
                         f"matrix is singular when segments {j}..{k} are aligned. Give segment "

@@ -18,14 +18,13 @@ Example::
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ocp.model import Chain
-from ocp.model import check_real as _real
 from ocp.model.conventions import joint_names
+from ocp.optimal import problem_checks as checks
 
 __all__ = ["StrikeProblem", "OBJECTIVES", "DEFAULT_RATE_LIMIT"]
 
@@ -42,18 +41,6 @@ DEFAULT_RATE_LIMIT = 400.0
 _FIELDS_HELP = ("chain, horizon, tau_max, objective, x0, rom, straight, hand_target, "
                 "regularisation, rate_limit, point, direction, final_speed, terminal_bounds, "
                 "actuators, a0")
-
-
-def _vector(value, n: int, name: str, what: str) -> tuple[float, ...]:
-    try:
-        arr = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected {n} numbers ({what}), got {value!r}") from None
-    if arr.shape != (n,):
-        raise ValueError(f"{name}: expected {n} values ({what}), got {arr.size}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name}: values must be finite, got {arr.tolist()}")
-    return tuple(float(v) for v in arr)
 
 
 @dataclass(frozen=True)
@@ -118,8 +105,11 @@ class StrikeProblem:
 
     Raises
     ------
-    ValueError
-        On any bad field, naming it and saying what is allowed.
+    ocp.errors.FieldError
+        (a ValueError) On any bad field value, naming it and saying what is allowed; its
+        ``field`` is the field's name.
+    TypeError
+        For a ``chain`` or ``actuators`` of the wrong type.
     """
 
     chain: Chain
@@ -141,157 +131,27 @@ class StrikeProblem:
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
-        ch = self.chain
-        if not isinstance(ch, Chain):
-            raise TypeError(f"chain: expected an ocp.model.Chain, got {type(ch).__name__}")
+        ch = checks.check_chain(self.chain)
         n = ch.n
-        # horizon
-        h = self.horizon
-        if np.ndim(h) == 0:
-            lo = hi = _real(h, "horizon")
-        else:
-            if len(h) != 2:
-                raise ValueError(f"horizon: give a final time (s) or bounds (lo, hi), got {h!r}")
-            lo, hi = _real(h[0], "horizon[0]"), _real(h[1], "horizon[1]")
-        if lo <= 0:
-            raise ValueError(f"horizon must be > 0 s, got {h!r}")
-        if hi > 60.0:
-            raise ValueError(f"horizon {h!r} exceeds 60 s: the horizon is in seconds (a strike "
-                             "lasts a fraction of one); did you give milliseconds?")
-        if lo > hi:
-            raise ValueError(f"horizon bounds are inconsistent: lo = {lo} s > hi = {hi} s")
+        lo, hi = checks.check_horizon(self.horizon)
         set_("horizon", lo if lo == hi else (lo, hi))
-        # actuators: ideal torque limits, or an ArmActuators
-        if (self.tau_max is None) == (self.actuators is None):
-            raise ValueError("tau_max, actuators: give exactly one: tau_max (ideal joint torques, "
-                             "N m) or actuators (an ocp.actuators.ArmActuators)")
-        if self.tau_max is not None:
-            names = ["tau_s_max", "tau_e_max"] if n == 2 else [f"tau_{i + 1}_max" for i in range(n)]
-            tm = _vector(self.tau_max, n, "tau_max", ", ".join(names))
-            for nm, v in zip(names, tm):
-                if v < 0:
-                    raise ValueError(f"tau_max: {nm} must be a torque limit >= 0 N m, got {v}")
-            if all(v == 0 for v in tm):
-                raise ValueError("tau_max: all torque limits are 0 N m, nothing can move the arm")
-            set_("tau_max", tm)
-            if self.a0 is not None:
-                raise ValueError("a0: initial activations need actuators=...")
-        else:
-            from ocp.actuators import ArmActuators
-
-            if not isinstance(self.actuators, ArmActuators):
-                raise TypeError("actuators: expected an ocp.actuators.ArmActuators, got "
-                                f"{type(self.actuators).__name__}")
-            self.actuators.check_chain(ch)
-            set_("a0", tuple(float(v) for v in self.actuators.initial_state(self.a0)))
-        if self.objective not in OBJECTIVES:
-            raise ValueError(f"objective must be one of {sorted(OBJECTIVES)}, got {self.objective!r}")
-        # initial state
-        x0 = (np.pi / 4,) + (0.0,) * (2 * n - 1) if self.x0 is None else self.x0
-        x0 = _vector(x0, 2 * n, "x0", f"{n} angles in rad, then {n} rates in rad/s")
-        if max(abs(v) for v in x0[:n]) > 4 * np.pi:
-            raise ValueError(f"x0: angles {x0[:n]} are beyond two turns: initial angles are in "
-                             "radians (absolute, from the horizontal); convert degrees with "
-                             "numpy.radians")
+        tau_max, a0 = checks.check_limits(ch, self.tau_max, self.actuators, self.a0)
+        set_("tau_max" if a0 is None else "a0", tau_max if a0 is None else a0)
+        checks.check_objective(self.objective, OBJECTIVES)
+        x0 = checks.check_x0(self.x0, n)
         set_("x0", x0)
-        rate = _real(self.rate_limit, "rate_limit")
-        if rate <= 0:
-            raise ValueError(f"rate_limit must be > 0 rad/s, got {rate}")
-        set_("rate_limit", rate)
-        if max(abs(v) for v in x0[n:]) > rate:
-            raise ValueError(f"x0: initial angular velocities exceed rate_limit = {rate} rad/s")
-        # ranges of motion, in rad, per joint: stored as ((joint, lo, hi), ...) in joint order
-        joints = joint_names(n)
+        set_("rate_limit", checks.check_rate_limit(self.rate_limit, x0, n))
         if self.rom is not None:
-            rom = self.rom
-            if isinstance(rom, dict):
-                items = list(rom.items())
-            elif len(rom) == 2 and np.ndim(rom[0]) == 0 and not isinstance(rom[0], str):
-                items = [(joints[-1], rom)]
-            else:  # canonical form ((joint, lo, hi), ...)
-                items = [(r[0], r[1:]) for r in rom]
-            out = []
-            for name, bounds in items:
-                if name not in joints:
-                    raise ValueError(f"rom: unknown joint {name!r}; joints of this chain: {list(joints)}")
-                lo, hi = _vector(bounds, 2, f"rom[{name!r}]", "lower and upper bound, rad")
-                if lo > hi:
-                    raise ValueError(f"rom: lower bound {lo} rad exceeds upper bound {hi} rad "
-                                     f"({name})")
-                if max(abs(lo), abs(hi)) > 2 * np.pi:
-                    raise ValueError(
-                        f"rom: bounds {(lo, hi)} of the {name} are beyond one turn (2 pi rad): "
-                        "ranges of motion are joint angles in radians (0 = straight); did you "
-                        "give degrees? convert with numpy.radians")
-                j = joints.index(name)
-                ang0 = x0[0] if j == 0 else x0[j - 1] - x0[j]
-                if not lo <= ang0 <= hi:
-                    raise ValueError(f"rom: the initial {name} angle {ang0:.4f} rad lies outside "
-                                     f"[{lo}, {hi}] rad; the problem is infeasible")
-                out.append((name, lo, hi))
-            if len({o[0] for o in out}) != len(out):
-                raise ValueError("rom: a joint is given twice")
-            set_("rom", tuple(sorted(out, key=lambda o: joints.index(o[0]))) or None)
+            set_("rom", checks.check_rom(self.rom, x0, n))
         if self.terminal_bounds is not None:
-            tb = self.terminal_bounds
-            items = list(tb.items()) if isinstance(tb, dict) else [(r[0], r[1:]) for r in tb]
-            names = list(ch.coordinate_names) + list(joints)
-            out = []
-            for name, bounds in items:
-                if name not in names:
-                    raise ValueError(f"terminal_bounds: unknown angle {name!r}; segment angles "
-                                     f"{list(ch.coordinate_names)}, joint angles {list(joints)}")
-                try:
-                    lo, hi = (float(b) for b in bounds)
-                except (TypeError, ValueError):
-                    raise ValueError(f"terminal_bounds[{name!r}]: expected (lo, hi) in rad, "
-                                     f"got {bounds!r}") from None
-                if np.isnan(lo) or np.isnan(hi) or lo > hi:
-                    raise ValueError(f"terminal_bounds[{name!r}]: expected lo <= hi in rad, "
-                                     f"got {(lo, hi)} (use +-inf for no bound)")
-                if any(np.isfinite(v) and abs(v) > 4 * np.pi for v in (lo, hi)):
-                    raise ValueError(f"terminal_bounds[{name!r}]: bounds {(lo, hi)} are beyond "
-                                     "two turns: angles are in radians; convert degrees with "
-                                     "numpy.radians")
-                out.append((name, lo, hi))
-            set_("terminal_bounds", tuple(sorted(out, key=lambda o: names.index(o[0]))) or None)
-        pts = {pm.name for pm in getattr(ch, "point_masses", ())}
-        if self.point is not None and self.point not in pts:
-            raise ValueError(f"point: {self.point!r} is not a point mass of the chain; "
-                             f"point masses: {sorted(pts) or 'none'}")
-        if self.objective == "point_speed" and self.point is None:
-            raise ValueError("point: the objective 'point_speed' needs the name of a point mass")
-        if self.direction is not None:
-            d = np.asarray(_vector(self.direction, 2, "direction", "x, y"))
-            if np.linalg.norm(d) == 0:
-                raise ValueError("direction: must be a non-zero vector (x, y)")
-            set_("direction", tuple(float(v) for v in d / np.linalg.norm(d)))
-        if self.final_speed is not None:
-            fs = _real(self.final_speed, "final_speed")
-            if fs < 0 and self.direction is None:
-                raise ValueError(f"final_speed must be >= 0 m/s, got {fs}")
-            set_("final_speed", fs)
+            set_("terminal_bounds", checks.check_terminal_bounds(self.terminal_bounds, ch))
+        checks.check_point(self.point, self.objective, ch)
+        set_("direction", checks.check_direction(self.direction))
+        set_("final_speed", checks.check_final_speed(self.final_speed, self.direction))
         set_("straight", bool(self.straight))
-        if self.hand_target is not None:
-            tgt = _vector(self.hand_target, 2, "hand_target", "x, y in m")
-            reach = float(ch.lengths.sum())
-            if math.hypot(*tgt) > reach + 1e-12:
-                raise ValueError(f"hand_target at {math.hypot(*tgt):.3f} m from the shoulder is "
-                                 f"beyond reach ({reach:.3f} m)")
-            set_("hand_target", tgt)
-        if self.objective == "min_time":
-            if lo == hi:
-                raise ValueError(f"objective 'min_time' minimises the final time: give horizon as "
-                                 f"bounds (lo, hi) in s, not a fixed {lo} s")
-            if (self.final_speed is None and self.hand_target is None and not self.straight
-                    and not self.terminal_bounds):
-                raise ValueError("objective 'min_time' needs something to reach at the final time "
-                                 "(final_speed, hand_target, straight or terminal_bounds); without "
-                                 f"it the fastest strike is the horizon's lower bound {lo} s")
-        reg = _real(self.regularisation, "regularisation")
-        if reg < 0:
-            raise ValueError(f"regularisation must be >= 0 (N m)^-2, got {reg}")
-        set_("regularisation", reg)
+        set_("hand_target", checks.check_hand_target(self.hand_target, ch))
+        checks.check_min_time(self)
+        set_("regularisation", checks.check_regularisation(self.regularisation))
 
     def __repr__(self) -> str:
         parts = [f"{self.n} segments, {self.chain.total_mass:.3g} kg"
