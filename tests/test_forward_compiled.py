@@ -24,7 +24,7 @@ from ocp.simulate.forward import simulate
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from reference import paper_rhs  # noqa: E402
 
-sim_mod = importlib.import_module("ocp.simulate.forward")
+sim_mod = importlib.import_module("ocp.simulate.ode")  # the integrators and their caches
 dyn_mod = importlib.import_module("ocp.model.dynamics")
 needs_compiler = pytest.mark.skipif(not codegen.compilation_enabled(),
                                     reason="no C compiler (or OCP_COMPILE=0): nothing compiled to test")

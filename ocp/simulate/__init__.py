@@ -2,7 +2,9 @@
 
 ``inputs`` (torque inputs: constants, piecewise profiles, functions of time),
 ``forward`` (:func:`simulate`: CVODES/IDAS on the Lagrangian ODE, events,
-locked joints, actuators), ``trajectory`` (:class:`Trajectory`, the common
+locked joints, actuators; its parts: ``ode`` the ODE and its cached integrators,
+``events`` the event functions and their location, ``arguments`` the argument checks,
+``interrupt`` Ctrl-C inside CasADi), ``trajectory`` (:class:`Trajectory`, the common
 record of a strike from simulation or collocation).
 """
 

@@ -7,6 +7,11 @@ integration's accuracy. Events (for instance the first straight-arm instant
 ``alpha = beta``) are located by a safeguarded Newton iteration on the
 integrator's end time, not read off the output grid.
 
+This module holds :func:`simulate` and its result; the ODE and its cached integrators
+are in :mod:`ocp.simulate.ode`, the events in :mod:`ocp.simulate.events`, the argument
+checks in :mod:`ocp.simulate.arguments` and the interrupt handling in
+:mod:`ocp.simulate.interrupt`.
+
 Speed: an integrator is built once per model structure and output grid and reused
 (parameter values and the input's coefficients enter as its ``p``); one CVODES run
 covers all output times of an input segment; CVODES evaluates the right-hand side and
@@ -18,368 +23,52 @@ as numpy buffers.
 from __future__ import annotations
 
 import dataclasses
-import numbers
-import signal
-import threading
 from dataclasses import dataclass, field
-from functools import lru_cache
 
-import casadi as ca
 import numpy as np
 
-from ocp.codegen import Evaluator, compilation_enabled, compile_functions
+from ocp.codegen import compilation_enabled
 from ocp.model import Chain
-from ocp.model.conventions import check_convention, joint_matrix, joint_names, to_joint
-from ocp.model.dynamics import symbolic_dynamics
-from ocp.simulate.inputs import Constant, Piecewise, TimeFunction, as_input
+from ocp.model.conventions import check_convention, joint_names, to_joint
+from ocp.simulate.arguments import (  # noqa: F401 - the private names are importable from here
+    _event_names,
+    _locks,
+    _output_times,
+    _step_limit,
+    _tolerance,
+    _torque_samples,
+    _vector,
+)
+from ocp.simulate.events import (  # noqa: F401
+    _EVENT_TOL,
+    EVENTS,
+    _cm_speed_rate,
+    _event_function,
+    _locate_events,
+    _mapped_event,
+    _refine,
+)
+from ocp.simulate.inputs import TimeFunction, as_input
+from ocp.simulate.interrupt import _Interruptible
+from ocp.simulate.ode import (  # noqa: F401
+    _ORACLES,
+    _affine_dae,
+    _affine_integrator,
+    _compiled_oracle,
+    _integrator,
+    _integrator_options,
+    _mapped_net_torque,
+    _Model,
+    _net_torque_function,
+    _rhs,
+    _segment_dae,
+    _symbols,
+    _tau_expression,
+    _xdot,
+)
 from ocp.simulate.trajectory import Trajectory
 
 __all__ = ["simulate", "SimulationResult", "EVENTS"]
-
-def _cm_speed_rate(q, qd, qdd, p):
-    """d/dt (|v|^2 / 2) of the distal CM: zero at a local extremum of its speed."""
-    n = q.numel()
-    v = symbolic_dynamics(n).kinematics(q, qd, p)[2][:, -1]
-    acc = ca.jtimes(v, q, qd) + ca.jtimes(v, qd, qdd)
-    return ca.dot(v, acc)
-
-
-#: Built-in events: name -> (function of (q, qd, qdd, p) giving a scalar, direction).
-#: direction +1 counts upward crossings only, -1 downward, 0 both.
-EVENTS = {
-    # arm straight: alpha - beta = 0 (last two segments for longer chains)
-    "straight": (lambda q, qd, qdd, p: q[-2] - q[-1], 0),
-    # extremum of the joint angle: alpha_dot - beta_dot = 0
-    "joint_extremum": (lambda q, qd, qdd, p: qd[-2] - qd[-1], 0),
-    # local maximum of the distal CM speed
-    "cm_speed_peak": (_cm_speed_rate, -1),
-}
-for _i in range(8):  # peaks of each segment's angular velocity: qdd_i crosses 0 downward
-    EVENTS[f"q{_i + 1}_dot_peak"] = ((lambda i: lambda q, qd, qdd, p: qdd[i])(_i), -1)
-
-_EVENT_TOL = 1e-12  # s, Newton stopping tolerance on the event time
-
-
-@dataclass(frozen=True)
-class _Model:
-    """What the ODE depends on besides parameter values (hashable: a cache key).
-
-    ``actuators``: None (the inputs are torques in ``convention``) or an
-    :class:`~ocp.actuators.ArmActuators` (the inputs are its controls, its activation
-    states join the state). ``locked``: per joint, whether it is held at its current
-    angle on this input segment (the motion is then projected on the free joints).
-    """
-
-    n: int
-    convention: str = "joint"
-    actuators: object = None
-    locked: tuple = ()
-
-    @property
-    def ns(self) -> int:
-        return 0 if self.actuators is None else self.actuators.n_states
-
-    @property
-    def nu(self) -> int:
-        return self.n if self.actuators is None else self.actuators.n_controls
-
-    @property
-    def n_params(self) -> int:
-        return 4 * self.n + 1 + (0 if self.actuators is None else self.actuators.n_params)
-
-    @property
-    def nx(self) -> int:
-        return 2 * self.n + self.ns + 1  # (q, q', activations, work)
-
-    def unlocked(self) -> "_Model":
-        return _Model(self.n, self.convention, self.actuators, ())
-
-
-def _tau_expression(inp, ab, t, nu):
-    """Input expression: ``a + b t`` from parameters, or the TimeFunction's ``f(t)``."""
-    if isinstance(inp, TimeFunction):
-        return inp.expression(t, nu)
-    return ab[:nu] + ab[nu:] * t
-
-
-@lru_cache(maxsize=64)
-def _symbols(model: _Model):
-    return (ca.SX.sym("x", model.nx), ca.SX.sym("u", 2 * model.nu), ca.SX.sym("t"),
-            ca.SX.sym("p", model.n_params))
-
-
-def _rhs(model: _Model, x, inp_value, p):
-    """``(x', tau_net)``: the state derivative and the net joint torques (N m; at a locked
-    joint the torque that holds it), for input value ``inp_value``."""
-    n, ns = model.n, model.ns
-    sym = symbolic_dynamics(n)
-    q, qd, xa = x[:n], x[n:2 * n], x[2 * n:2 * n + ns]
-    pc = p[:4 * n + 1]
-    J = ca.DM(joint_matrix(n))
-    if model.actuators is None:
-        A = joint_matrix(n) if model.convention == "joint" else np.eye(n)
-        Q = ca.mtimes(ca.DM(A), inp_value)
-        xa_dot = ca.SX(0, 1)
-    else:
-        act, pa = model.actuators, p[4 * n + 1:]
-        Q = act.generalised_forces(xa, inp_value, q, qd, pa)
-        xa_dot = act.state_derivative(xa, inp_value, pa)
-    if any(model.locked):
-        M = sym.mass_matrix(q, pc)
-        c, G = sym.bias(q, qd, pc)
-        D_inv = np.linalg.inv(np.eye(n) - np.eye(n, k=-1))  # q = D^-1 theta
-        free = [j for j in range(n) if not model.locked[j]]
-        A = ca.DM(D_inv[:, free])
-        qdd = ca.mtimes(A, ca.solve(ca.mtimes([A.T, M, A]), ca.mtimes(A.T, Q - c - G)))
-        tau_net = ca.solve(J, ca.mtimes(M, qdd) + c + G)  # Q = J tau
-    else:
-        qdd = sym.forward(q, qd, Q, pc)
-        tau_net = ca.solve(J, Q)
-    return ca.vertcat(qd, qdd, xa_dot, ca.dot(Q, qd)), tau_net
-
-
-def _xdot(model: _Model, x, inp_value, p):
-    return _rhs(model, x, inp_value, p)[0]
-
-
-@lru_cache(maxsize=64)
-def _net_torque_function(model: _Model, time_function=None) -> ca.Function:
-    """``(x, u_affine, t, p) -> tau_net`` (n,), N m."""
-    x, ab, t, p = _symbols(model)
-    val = (time_function.expression(t, model.nu) if time_function is not None
-           else ab[:model.nu] + ab[model.nu:] * t)
-    return ca.Function("net_torque", [x, ab, t, p], [_rhs(model, x, val, p)[1]])
-
-
-def _segment_dae(inp, model: _Model):
-    """ODE in normalised time s in [0, 1] on one input segment, t = t0 + h s.
-
-    Parameters of the DAE: ``(p_model, t0, h, a, b)``; the input is ``a + b t``
-    (or the TimeFunction's ``f(t)``), smooth within the segment, so CVODES is
-    restarted at every knot where the input may jump (and where a joint is released).
-    """
-    x, ab, s, p = _symbols(model)
-    t0h = ca.SX.sym("t0h", 2)
-    t = t0h[0] + t0h[1] * s
-    f = t0h[1] * _xdot(model, x, _tau_expression(inp, ab, t, model.nu), p)
-    return {"x": x, "t": s, "p": ca.vertcat(p, t0h, ab), "ode": f}
-
-
-def _integrator_options(rtol, atol, method, max_num_steps):
-    return {"reltol": rtol, "abstol": atol, "max_num_steps": max_num_steps,
-            "linear_multistep_method": method}
-
-
-@lru_cache(maxsize=64)
-def _affine_dae(model: _Model):
-    """The segment ODE of an affine input (its coefficients are parameters), built once."""
-    return _segment_dae(Constant(np.zeros(model.nu)), model)
-
-
-_ORACLES: dict = {}  # model -> compiled DAE (failures are not kept: they may be retried)
-
-
-def _compiled_oracle(model: _Model):
-    """The affine segment ODE as a compiled function, or None (compilation unavailable).
-
-    CVODES evaluates the functions CasADi derives from the DAE (``daeF`` the right-hand
-    side, ``jacF`` its Jacobian for the Newton iteration, ...). They are taken from an
-    interpreted integrator, compiled into one library with the DAE itself, and the DAE is
-    returned as a :func:`casadi.external`: an integrator built on it finds the compiled
-    ``daeF``/``jacF`` in the library by name (``External.factory``), so it runs the same
-    expression graphs as the interpreted one, compiled. The library depends on the
-    model's structure only (parameter values go in as ``p``); it is cached on disk.
-    """
-    if model in _ORACLES:
-        return _ORACLES[model]
-    if not compilation_enabled():
-        return None
-    try:
-        ref = ca.integrator("segment", "cvodes", _affine_dae(model), 0.0, [1.0], {})
-        names = list(ref.get_function())
-        funs = [ref.get_function(nm) for nm in names]
-    except RuntimeError:
-        return None
-    if "dae" not in names:
-        return None
-    compiled = compile_functions(funs, stem=f"ocp_segment_n{model.n}")
-    if compiled is None:
-        return None
-    _ORACLES[model] = compiled[names.index("dae")]
-    return _ORACLES[model]
-
-
-@lru_cache(maxsize=256)
-def _affine_integrator(model, s_bytes, rtol, atol, method, max_num_steps, compiled=False):
-    """Cached on the output grid's bytes (hashing and comparing a long tuple of floats
-    at every call would cost more than a short integration)."""
-    opts = _integrator_options(rtol, atol, method, max_num_steps)
-    s_grid = np.frombuffer(s_bytes).tolist()
-    oracle = _compiled_oracle(model) if compiled else None
-    if oracle is not None:
-        try:
-            return Evaluator(ca.integrator("segment", "cvodes", oracle, 0.0, s_grid, opts), (0,)), True
-        except RuntimeError:
-            pass  # an option the compiled library cannot serve: fall back to the SX DAE
-    return Evaluator(ca.integrator("segment", "cvodes", _affine_dae(model), 0.0, s_grid, opts), (0,)), False
-
-
-def _integrator(inp, model, s_grid, rtol, atol, method, max_num_steps, compiled=False):
-    """``(integrator, is_compiled)``: the segment integrator with outputs at ``s_grid``
-    (an :class:`~ocp.codegen.Evaluator` of its ``xf``).
-
-    Cached for affine inputs (and compiled when ``compiled`` and a compiler is
-    available); built afresh, interpreted, for a TimeFunction (whose expression is
-    arbitrary, so a compile would rarely be reused).
-    """
-    s_grid = np.asarray(s_grid, dtype=float)
-    if not isinstance(inp, TimeFunction):
-        return _affine_integrator(model, s_grid.tobytes(), rtol, atol, method, max_num_steps, compiled)
-    return Evaluator(ca.integrator("segment", "cvodes", _segment_dae(inp, model), 0.0, s_grid.tolist(),
-                                   _integrator_options(rtol, atol, method, max_num_steps)), (0,)), False
-
-
-@lru_cache(maxsize=None)
-def _event_function(model, name, time_function=None):
-    """Event value ``g`` and its time derivative, as a function of ``(x, u, t, p)``.
-
-    ``time_function`` is the TimeFunction input, if any (its ``f(t)`` then
-    replaces the affine ``u``).
-    """
-    g_of, _ = EVENTS[name]
-    x, u, t, p = _symbols(model)
-    n = model.n
-    val = (time_function.expression(t, model.nu) if time_function is not None
-           else u[:model.nu] + u[model.nu:] * t)
-    xdot = _xdot(model, x, val, p)
-    q, qd, qdd = x[:n], x[n:2 * n], xdot[n:2 * n]
-    g = g_of(q, qd, qdd, p[:4 * n + 1])
-    gdot = ca.jtimes(g, x, xdot) + ca.jacobian(g, t)
-    return ca.Function(f"event_{name}", [x, u, t, p], [g, gdot])
-
-
-@lru_cache(maxsize=128)
-def _mapped_net_torque(model, time_function, size):
-    """The net joint torques of :func:`_net_torque_function` over ``size`` samples (p shared)."""
-    fun = _net_torque_function(model, time_function)
-    return Evaluator(fun.map(f"net_torque_map{size}", "serial", size, [3], []), (0,))
-
-
-@lru_cache(maxsize=128)
-def _mapped_event(model, name, time_function, size):
-    """The event value ``g`` of :func:`_event_function` over ``size`` samples (p shared)."""
-    fun = _event_function(model, name, time_function)
-    return Evaluator(fun.map(f"event_{name}_map{size}", "serial", size, [3], []), (0,))
-
-
-class _Interruptible:
-    """Context in which a Ctrl-C (or SIGTERM) inside CasADi surfaces as its own exception.
-
-    On SIGINT, CasADi's interrupt check (``PyErr_CheckSignals`` from inside the
-    integrator) runs Python's handler, whose ``KeyboardInterrupt`` CasADi catches
-    as a C++ ``KeyboardInterruptException``: CVODES's right-hand side then fails,
-    the traceback is lost, and the call raises a plain ``RuntimeError``
-    (``CVode returned "CV_RHSFUNC_FAIL"``, with "rhs failed: KeyboardInterrupt"
-    printed to stderr; ``CV_LSETUP_FAIL`` when it happens in the Jacobian). A Python
-    SIGTERM handler that raises (a study's clean shutdown) meets the same fate. In the
-    main thread this context wraps the current Python-level SIGINT and SIGTERM handlers
-    to record the exception they raise, and :meth:`reraise` (or leaving the context
-    with a ``RuntimeError``) raises that exception instead. Ignored or default (C-level)
-    handlers are left alone.
-    """
-
-    _SIGNALS = tuple(getattr(signal, nm) for nm in ("SIGINT", "SIGTERM") if hasattr(signal, nm))
-
-    def __init__(self):
-        self.caught: BaseException | None = None
-        self._previous: dict = {}
-
-    def __enter__(self):
-        if threading.current_thread() is not threading.main_thread():
-            return self  # signals are delivered to the main thread only
-        for sig in self._SIGNALS:
-            previous = signal.getsignal(sig)
-            if callable(previous):
-                signal.signal(sig, self._wrap(previous))
-                self._previous[sig] = previous
-        return self
-
-    def _wrap(self, previous):
-        def handler(signum, frame):
-            try:
-                previous(signum, frame)
-            except BaseException as exc:
-                self.caught = exc
-                raise
-
-        return handler
-
-    def reraise(self):
-        """Raise the recorded interrupt, if any (call from an ``except RuntimeError``)."""
-        if self.caught is not None:
-            raise self.caught.with_traceback(None) from None
-
-    def __exit__(self, exc_type, exc, tb):
-        for sig, previous in self._previous.items():
-            signal.signal(sig, previous)
-        self._previous = {}
-        if exc_type is not None and issubclass(exc_type, RuntimeError):
-            self.reraise()
-        return False
-
-
-def _vector(name, value, n):
-    """A finite (n,) float vector; (n, 1) and (1, n) are accepted as vectors."""
-    try:
-        v = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name}: expected an array_like of numbers, got {value!r}") from exc
-    if v.ndim == 0 or v.size != n or sum(d != 1 for d in v.shape) > 1:
-        raise ValueError(f"{name}: expected {n} values (shape ({n},)), got shape {v.shape}")
-    v = v.reshape(-1)
-    if not np.all(np.isfinite(v)):
-        raise ValueError(f"{name}: values must be finite, got {v.tolist()}")
-    return v
-
-
-def _output_times(value):
-    try:
-        t = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"t: expected an array_like of numbers, got {value!r}") from exc
-    if t.ndim != 1:
-        raise ValueError(f"t: output times must be a 1-D array, got shape {t.shape}")
-    if t.size < 2 or np.any(np.diff(t) <= 0) or not np.all(np.isfinite(t)):
-        raise ValueError("t: output times must be finite and strictly increasing (>= 2 values)")
-    return t
-
-
-def _tolerance(name, value):
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name}: must be a finite number > 0, got {value!r}")
-    if not (np.isfinite(value) and value > 0):
-        raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
-    return float(value)
-
-
-def _step_limit(value):
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(f"max_num_steps: must be an integer >= 1, got {value!r}")
-    if not (np.isfinite(value) and float(value).is_integer() and value >= 1):
-        raise ValueError(f"max_num_steps: must be an integer >= 1, got {value!r}")
-    return int(value)
-
-
-def _event_names(events):
-    if isinstance(events, str):
-        raise TypeError("events: expected a sequence of event names such as ('straight',), "
-                        f"got the string {events!r}")
-    events = tuple(events)
-    for ev in events:
-        if not isinstance(ev, str) or ev not in EVENTS:
-            raise ValueError(f"events: unknown event {ev!r}; known: {sorted(EVENTS)}")
-    return events
-
 
 @dataclass(repr=False)
 class SimulationResult(Trajectory):
@@ -567,27 +256,6 @@ def simulate(
                           np.zeros(0) if a0 is None else a0, release, compiled)
 
 
-def _locks(locked, n, qd0, t) -> np.ndarray:
-    """Release time of each joint (``t[0]`` when not locked), validated."""
-    release = np.full(n, t[0])
-    if locked is None:
-        return release
-    if not hasattr(locked, "items"):
-        raise TypeError(f"locked: expected a mapping joint name -> release time (s), got {locked!r}")
-    names = joint_names(n)
-    theta_d = np.r_[qd0[0], np.diff(qd0)]
-    for name, when in locked.items():
-        if name not in names:
-            raise ValueError(f"locked: unknown joint {name!r}; joints: {list(names)}")
-        when = _tolerance(f"locked[{name!r}]", when) if when != 0 else 0.0
-        j = names.index(name)
-        if abs(theta_d[j]) > 1e-12:
-            raise ValueError(f"locked: the {name} moves at {theta_d[j]:.3g} rad/s at t[0]; a "
-                             "locked joint must start at rest relative to its proximal segment")
-        release[j] = max(float(when), t[0])
-    return release
-
-
 def _integrate(chain, t, inp, tau_in, q0, qd0, model, events, tol, interrupt, a0, release,
                compiled=False):
     """The body of :func:`simulate`, on validated arguments."""
@@ -638,31 +306,9 @@ def _integrate(chain, t, inp, tau_in, q0, qd0, model, events, tol, interrupt, a0
         return run(j, X[:, k], grid[k], h, AB[:, j], (1.0,))[:, -1]
 
     # -- events ---------------------------------------------------------
-    found = {}
-    m = grid.size - 1
     tf = inp if isinstance(inp, TimeFunction) else None
     distinct = list(dict.fromkeys(models))  # the segments' models, each once
-    model_of = np.array([distinct.index(mod) for mod in models])[seg_of]  # per grid interval
-    U = AB[:, seg_of].T  # one row per grid interval: CasADi's column-major (2 nu, m)
-    for ev in events:
-        direction = EVENTS[ev][1]
-        gl, gr = np.empty(m), np.empty(m)
-        funs = {}
-        for i, mod in enumerate(distinct):
-            idx = np.flatnonzero(model_of == i)
-            funs[mod] = _event_function(mod, ev, tf)
-            if not idx.size:
-                continue
-            mapped = _mapped_event(mod, ev, tf, idx.size)
-            gl[idx] = mapped({0: X[:, idx].T, 1: U[idx], 2: grid[idx], 3: p})[0].ravel()
-            gr[idx] = mapped({0: X[:, idx + 1].T, 1: U[idx], 2: grid[idx + 1], 3: p})[0].ravel()
-        cross = (gl * gr < 0) | ((gr == 0) & (gl != 0))
-        if direction > 0:
-            cross &= gr > gl
-        elif direction < 0:
-            cross &= gr < gl
-        found[ev] = np.array([_refine(funs[models[seg_of[k]]], step_to, grid, U[k], p, k,
-                                      gl[k], gr[k]) for k in np.flatnonzero(cross)])
+    found = _locate_events(events, models, distinct, seg_of, X, AB, grid, p, tf, step_to)
 
     for nm, r in zip(joint_names(n), release):  # release of a locked joint: an event too
         if t[0] < r <= t[-1]:
@@ -700,33 +346,3 @@ def _integrate(chain, t, inp, tau_in, q0, qd0, model, events, tol, interrupt, a0
     res._dense = dict(grid=grid, X=X, AB=AB, seg_of=seg_of, p=p, inp=inp, models=models, tol=tol,
                       compiled=compiled)
     return res
-
-
-def _torque_samples(inp, t):
-    """Torque values at the output times (the value after a jump at a knot)."""
-    if isinstance(inp, Piecewise):
-        a, b = inp.affine(t)
-        return (a + b * t[None, :]).T
-    return inp(t)
-
-
-def _refine(fun, step_to, grid, uu, p, k, gl, gr):
-    """Safeguarded Newton on the end time of one integration interval."""
-    dt = grid[k + 1] - grid[k]
-    lo, hi = 0.0, dt
-    h = dt * gl / (gl - gr)
-    for _ in range(60):
-        xh = step_to(k, h)
-        tt = grid[k] + h
-        g, gdot = (float(v) for v in fun(xh, uu, tt, p))
-        if np.sign(g) == np.sign(gl):
-            lo = h
-        else:
-            hi = h
-        h_new = h - g / gdot if gdot != 0 else 0.5 * (lo + hi)
-        if not lo <= h_new <= hi:
-            h_new = 0.5 * (lo + hi)
-        if abs(h_new - h) < _EVENT_TOL or hi - lo < _EVENT_TOL:
-            return grid[k] + h_new
-        h = h_new
-    return grid[k] + h
