@@ -14,24 +14,35 @@ elbow), the elbow range of motion ``lo <= alpha - beta <= hi`` at every mesh
 and collocation point, a straight arm at the end, the hand at a target point
 at the end. Every optimum can be verified by re-simulating its torques with
 CVODES (:meth:`StrikeOCP.verify`); above a tolerance the mesh is refined.
+
+This module holds the builder and solver :class:`StrikeOCP`; the CasADi functions of the
+problem are in :mod:`ocp.optimal.strike_equations`, verification and refinement in
+:mod:`ocp.optimal.verification`.
 """
 
 from __future__ import annotations
 
 import dataclasses
 from collections import OrderedDict
-from dataclasses import dataclass
-from functools import lru_cache
 
-import casadi as ca
 import numpy as np
 
 from ocp.model.conventions import joint_matrix
-from ocp.model.dynamics import symbolic_dynamics
 from ocp.optimal.collocation import scheme
 from ocp.optimal.problem import OBJECTIVES, StrikeProblem
 from ocp.optimal.results import StrikeResult, Verification
-from ocp.optimal.transcription import DirectCollocation, OCPFunctions, SolverSettings
+from ocp.optimal.strike_equations import strike_functions
+from ocp.optimal.transcription import DirectCollocation, SolverSettings
+from ocp.optimal.verification import (  # noqa: F401 - the private names are importable from here
+    VERIFY_TOL,
+    VerifyOptions,
+    _check_N,
+    _status_message,
+    _verification_message,
+    _verify_options,
+    refine_result,
+    verify_result,
+)
 from ocp.simulate.forward import simulate
 from ocp.simulate.inputs import Piecewise
 from ocp.simulate.trajectory import Trajectory
@@ -39,115 +50,10 @@ from ocp.simulate.trajectory import Trajectory
 __all__ = ["StrikeOCP", "VerifyOptions", "OBJECTIVES", "strike_functions", "VERIFY_TOL",
            "FULL_REACH_RTOL"]
 
-VERIFY_TOL = 0.01  # relative: objective error and state deviation that trigger refinement
 _MAX_NLPS = 8  # built NLPs kept per StrikeOCP (least recently used dropped)
 #: A hand target counts as at full reach when its distance from the shoulder is within this
 #: fraction of the chain's length (see :meth:`StrikeOCP.formulation`).
 FULL_REACH_RTOL = 1e-9
-
-
-@dataclass(frozen=True)
-class VerifyOptions:
-    """How an optimum is verified: re-simulation by CVODES, mesh refinement.
-
-    Parameters
-    ----------
-    tol : float
-        Relative tolerance on the objective's final speed and on the largest state
-        deviation (default 0.01, i.e. 1 %).
-    refine : bool
-        While verification fails, double the mesh and re-solve (warm-started).
-    max_N : int
-        Finest mesh refinement may reach (mesh intervals).
-    n_out : int
-        Points of the uniform re-simulation grid kept in ``StrikeResult.resim``.
-    """
-
-    tol: float = VERIFY_TOL
-    refine: bool = True
-    max_N: int = 400
-    n_out: int = 1001
-
-    def __post_init__(self):
-        if not (isinstance(self.tol, (int, float)) and 0 < self.tol < 1):
-            raise ValueError(f"tol must be a relative tolerance in (0, 1), got {self.tol!r}")
-        _check_N(self.max_N, "max_N")
-        if not (isinstance(self.n_out, (int, np.integer)) and self.n_out >= 2):
-            raise ValueError(f"n_out must be an integer >= 2, got {self.n_out!r}")
-
-
-def _check_N(N, name="N"):
-    if isinstance(N, bool) or not isinstance(N, (int, np.integer)) or N < 1:
-        raise ValueError(f"{name} must be a positive integer number of mesh intervals, got {N!r}")
-    return int(N)
-
-
-@lru_cache(maxsize=8)
-def strike_functions(n: int, actuators=None, full_reach: bool = False) -> OCPFunctions:
-    """The strike OCP's CasADi functions for an ``n``-segment chain.
-
-    * ``residual(x, x', u, p)``: Lagrange's equation from :mod:`ocp.model.dynamics`, with
-      ``x = (q, q')`` and ``u`` the joint torques -- or, with ``actuators``
-      (:class:`~ocp.actuators.ArmActuators`), ``x = (q, q', activations)``, ``u`` the
-      actuators' controls, the joint torques from the actuators' ``torque`` function
-      and the activation dynamics appended; ``p`` = (chain parameters, actuator
-      parameters);
-    * ``terminal_cost(x, p, target)``: the objective point's squared speed and its
-      velocity component along the direction;
-    * ``path(x, p)``: the joint angles ``(q_1, q_1 - q_2, ..., q_{n-1} - q_n)``;
-    * ``terminal(x, p, target)``: joint angles (n), segment angles (n), hand minus target
-      (2), squared speed of the objective point and its directional component; with
-      ``full_reach`` also, per segment, the cross and dot products of its direction
-      ``(-cos q_i, sin q_i)`` with the hand target's direction (n + n rows: 0 and 1 when
-      the segment points at the target);
-    * ``point(x, p, target)``: position and velocity of the objective point;
-    * ``joint_torque(x, u, p)``: the joint torques (N m).
-
-    ``target = (hand target (2), one-hot segment of the point (n), its distance from
-    that segment's proximal joint (m), direction (2))`` (see
-    :meth:`ocp.optimal.problem.StrikeProblem.target_vector`).
-    """
-    sym = symbolic_dynamics(n)
-    ns = 0 if actuators is None else actuators.n_states
-    nu = n if actuators is None else actuators.n_controls
-    npa = 0 if actuators is None else actuators.n_params
-    x, xd = ca.SX.sym("x", 2 * n + ns), ca.SX.sym("xd", 2 * n + ns)
-    u, p = ca.SX.sym("u", nu), ca.SX.sym("p", 4 * n + 1 + npa)
-    target = ca.SX.sym("target", n + 5)
-    q, qd, xa = x[:n], x[n:2 * n], x[2 * n:]
-    pc, pa = p[:4 * n + 1], p[4 * n + 1:]
-    if actuators is None:
-        tau = u
-        act_res = ca.SX(0, 1)
-    else:
-        D = ca.DM(np.eye(n) - np.eye(n, k=-1))  # joint angles theta = D q
-        tau = actuators.torque(xa, u, ca.mtimes(D, q), ca.mtimes(D, qd), pa)
-        act_res = xd[2 * n:] - actuators.state_derivative(xa, u, pa)
-    Q = ca.mtimes(ca.DM(joint_matrix(n)), tau)
-    r = ca.vertcat(xd[:n] - qd, sym.residual(q, qd, xd[n:2 * n], Q, pc), act_res)
-    joints, _, _, hand, _ = sym.kinematics(q, qd, pc)
-    onehot, dist, direction = target[2:2 + n], target[2 + n], target[3 + n:5 + n]
-    pos = 0
-    for k in range(n):
-        pos += onehot[k] * (joints[:, k] + dist * ca.vertcat(-ca.cos(q[k]), ca.sin(q[k])))
-    vel = ca.jtimes(pos, q, qd)
-    jang = ca.vertcat(q[0], q[:-1] - q[1:])
-    speed = ca.vertcat(ca.dot(vel, vel), ca.dot(vel, direction))
-    term = [jang, q, hand - target[:2], speed]
-    if full_reach:
-        tx, ty = target[0], target[1]
-        rt = ca.sqrt(tx ** 2 + ty ** 2)
-        term += [(ty * ca.cos(q) + tx * ca.sin(q)) / rt, (ty * ca.sin(q) - tx * ca.cos(q)) / rt]
-    return OCPFunctions(
-        residual=ca.Function("residual", [x, xd, u, p], [r]),
-        terminal_cost=ca.Function("terminal_cost", [x, p, target], [speed]),
-        path=ca.Function("path", [x, p], [jang]),
-        terminal=ca.Function("terminal", [x, p, target], [ca.vertcat(*term)]),
-        n_target=n + 5,
-        point=ca.Function("point", [x, p, target], [pos, vel], ["x", "p", "target"],
-                          ["position", "velocity"]),
-        joint_torque=ca.Function("joint_torque", [x, u, p], [tau], ["x", "u", "p"], ["tau"]),
-    )
 
 
 class StrikeOCP:
@@ -380,7 +286,6 @@ class StrikeOCP:
         if opts is not None and res.converged:
             res = self.refine(res, opts)
         return res
-
     def refine(self, res: StrikeResult, options: VerifyOptions | None = None) -> StrikeResult:
         """Verify ``res`` by re-simulation; while it fails, double N and re-solve.
 
@@ -390,39 +295,7 @@ class StrikeOCP:
         ``verification.refinements`` lists ``(N, resim_rel_error, state_rel_dev)``
         of every mesh met on the way.
         """
-        opts = options or VerifyOptions()
-        problem = res.problem
-        free = problem.free_time
-        if not res.converged:
-            raise ValueError(f"refine: the result did not converge, nothing to verify ({res.message})")
-        refinements = []
-        build_time, solve_time, iters = res.build_time, res.solve_time, res.iterations
-        note = ""
-        while True:
-            v = self.verify(res, opts)
-            refinements.append((res.N, v.resim_rel_error, v.state_rel_dev))
-            if v.passed or not opts.refine or 2 * res.N > opts.max_N:
-                break
-            N = 2 * res.N
-            U = self._resample(res.torques.T, self.n_controls(N))
-            nlp, inputs, fresh = self._problem_nlp(problem, N)
-            w0 = self.guess_from_controls(problem, res.horizon, U, N, free)
-            raw = nlp.solve(w0=w0, **inputs)
-            build_time += nlp.build_time if fresh else 0.0
-            solve_time += raw.solve_time
-            iters += raw.iterations
-            if not raw.success:  # keep the last converged solution, say why refinement stopped
-                note = f"; the re-solve on N = {N} did not converge ({raw.status})"
-                break
-            res = self._result(problem, nlp, raw)
-        v = dataclasses.replace(v, refinements=tuple(refinements))
-        v = dataclasses.replace(v, message=_verification_message(v, opts) + note)
-        resim = self.simulate_controls(problem, res.horizon, res.torques.T, res.N,
-                                       t_out=np.linspace(0.0, res.horizon, opts.n_out))
-        status = "verified" if v.passed else "verification_failed"
-        return dataclasses.replace(
-            res, status=status, message=_status_message(status, res, v, opts), verification=v,
-            resim=resim, build_time=build_time, solve_time=solve_time, iterations=iters)
+        return refine_result(self, res, options)
 
     def verify(self, res: StrikeResult, options: VerifyOptions | None = None) -> Verification:
         """Re-simulate the optimal torques with CVODES and compare with collocation.
@@ -437,24 +310,7 @@ class StrikeOCP:
         -------
         Verification
         """
-        opts = options or VerifyOptions()
-        if res.trajectory is None:
-            raise ValueError(f"verify: the result has no solution to verify ({res.message})")
-        problem, tr = res.problem, res.trajectory
-        sim = self.simulate_controls(problem, res.horizon, res.torques.T, res.N, t_out=tr.t)
-        dq = float(np.abs(sim.q - tr.q).max())
-        dqd = float(np.abs(sim.qd - tr.qd).max())
-        rel_state = max(dq / max(float(np.ptp(tr.q)), 1e-9), dqd / max(float(np.abs(tr.qd).max()), 1e-9))
-        key = problem.speed_key + ("·direction" if problem.direction else "")
-        ref = self._objective_speed(problem, np.r_[sim.q[-1], sim.qd[-1]])
-        col = res.speed_final
-        rel = abs(col - ref) / max(abs(ref), 1e-9)
-        return Verification(
-            passed=bool(rel <= opts.tol and rel_state <= opts.tol), tolerance=opts.tol, speed=key,
-            speed_collocation=float(col), speed_resim=ref,
-            cm_speed_resim=float(sim.cm_speed[-1]), hand_speed_resim=float(sim.hand_speed[-1]),
-            resim_rel_error=float(rel), max_angle_dev_rad=dq, max_rate_dev_rad_s=dqd,
-            state_rel_dev=float(rel_state), refinements=((res.N, float(rel), float(rel_state)),))
+        return verify_result(self, res, options)
 
     # -- helpers ----------------------------------------------------------------
     def _objective_speed(self, problem: StrikeProblem, x: np.ndarray) -> float:
@@ -566,51 +422,3 @@ class StrikeOCP:
                       "ipopt": self.solver_settings.to_dict(), "rate_limit_active": rate_active,
                       "horizon_at_bound": bool(at_bound)})
         return dataclasses.replace(res, message=_status_message(status, res, None, None))
-
-
-def _verify_options(verify) -> VerifyOptions | None:
-    if verify is True:
-        return VerifyOptions()
-    if verify is False or verify is None:
-        return None
-    if isinstance(verify, VerifyOptions):
-        return verify
-    raise TypeError(f"verify: expected True, False or a VerifyOptions, got {verify!r}")
-
-
-def _verification_message(v: Verification, opts: VerifyOptions) -> str:
-    meshes = ", ".join(f"N = {N}: {e:.1e}" for N, e, _ in v.refinements)
-    if v.passed:
-        return (f"re-simulation agrees: {v.speed} speed error {v.resim_rel_error:.1e}, state "
-                f"deviation {v.state_rel_dev:.1e} (tolerance {v.tolerance:g}; meshes {meshes})")
-    return (f"re-simulation disagrees: {v.speed} speed {v.speed_collocation:.3f} m/s by collocation, "
-            f"{v.speed_resim:.3f} m/s by CVODES (error {v.resim_rel_error:.1%}), state deviation "
-            f"{v.state_rel_dev:.1%}, tolerance {v.tolerance:.0%} (meshes {meshes})")
-
-
-def _status_message(status: str, res: StrikeResult, v: Verification | None,
-                    opts: VerifyOptions | None) -> str:
-    ipopt = f"IPOPT: {res.solver_status} after {res.iterations} iterations"
-    if status == "solver_failed":
-        msg = (f"not converged ({ipopt}); try another initial guess (ocp.multistart), more "
-               "iterations (solver_options={'max_iter': ...}) or a finer mesh")
-    elif status == "not_verified":
-        msg = (f"converged ({ipopt}) but NOT VERIFIED (verify=False): verify with "
-               "StrikeOCP.refine(result) before trusting the speed")
-    elif status == "verified":
-        msg = f"converged ({ipopt}) and verified: {v.message}"
-    else:
-        msg = (f"VERIFICATION FAILED: converged ({ipopt}), but {v.message}. The collocation "
-               f"optimum exploits discretisation error on the meshes allowed (max_N = "
-               f"{opts.max_N}): do not use it. Try a larger max_N, a finer N or a shorter horizon")
-    if res.problem.free_time and res.trajectory is not None:
-        lo, hi = res.problem.horizon_bounds
-        side = ("lower" if abs(res.horizon - lo) <= 1e-6 * hi else
-                "upper" if abs(res.horizon - hi) <= 1e-6 * hi else None)
-        if side is not None:
-            msg += (f". Note: the final time {res.horizon:.4f} s sits at its {side} bound: the "
-                    f"optimum of this problem lies at or beyond it; widen horizon to find it")
-    if res.settings.get("rate_limit_active"):
-        msg += (f". Note: the angular-velocity guard rate_limit = {res.problem.rate_limit:g} rad/s "
-                "binds at this solution; raise it to see whether a faster strike exists")
-    return msg

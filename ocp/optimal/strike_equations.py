@@ -1,0 +1,89 @@
+"""The strike OCP's continuous problem as CasADi functions (:func:`strike_functions`).
+
+The chain's Lagrange residual (:mod:`ocp.model.dynamics`) with joint torques -- or the
+actuators' torques and activation dynamics -- as implicit dynamics, the objective's
+terminal terms, the path rows (joint angles) and the terminal rows (joint and segment
+angles, hand minus target, the objective point's speed; at full reach the segments'
+directions), packed as :class:`~ocp.model.layout.ChainLayout` says.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from ocp.model.conventions import joint_matrix
+from ocp.model.dynamics import symbolic_dynamics
+from ocp.optimal.transcription import OCPFunctions
+
+__all__ = ["strike_functions"]
+
+
+@lru_cache(maxsize=8)
+def strike_functions(n: int, actuators=None, full_reach: bool = False) -> OCPFunctions:
+    """The strike OCP's CasADi functions for an ``n``-segment chain.
+
+    * ``residual(x, x', u, p)``: Lagrange's equation from :mod:`ocp.model.dynamics`, with
+      ``x = (q, q')`` and ``u`` the joint torques -- or, with ``actuators``
+      (:class:`~ocp.actuators.ArmActuators`), ``x = (q, q', activations)``, ``u`` the
+      actuators' controls, the joint torques from the actuators' ``torque`` function
+      and the activation dynamics appended; ``p`` = (chain parameters, actuator
+      parameters);
+    * ``terminal_cost(x, p, target)``: the objective point's squared speed and its
+      velocity component along the direction;
+    * ``path(x, p)``: the joint angles ``(q_1, q_1 - q_2, ..., q_{n-1} - q_n)``;
+    * ``terminal(x, p, target)``: joint angles (n), segment angles (n), hand minus target
+      (2), squared speed of the objective point and its directional component; with
+      ``full_reach`` also, per segment, the cross and dot products of its direction
+      ``(-cos q_i, sin q_i)`` with the hand target's direction (n + n rows: 0 and 1 when
+      the segment points at the target);
+    * ``point(x, p, target)``: position and velocity of the objective point;
+    * ``joint_torque(x, u, p)``: the joint torques (N m).
+
+    ``target = (hand target (2), one-hot segment of the point (n), its distance from
+    that segment's proximal joint (m), direction (2))`` (see
+    :meth:`ocp.optimal.problem.StrikeProblem.target_vector`).
+    """
+    sym = symbolic_dynamics(n)
+    ns = 0 if actuators is None else actuators.n_states
+    nu = n if actuators is None else actuators.n_controls
+    npa = 0 if actuators is None else actuators.n_params
+    x, xd = ca.SX.sym("x", 2 * n + ns), ca.SX.sym("xd", 2 * n + ns)
+    u, p = ca.SX.sym("u", nu), ca.SX.sym("p", 4 * n + 1 + npa)
+    target = ca.SX.sym("target", n + 5)
+    q, qd, xa = x[:n], x[n:2 * n], x[2 * n:]
+    pc, pa = p[:4 * n + 1], p[4 * n + 1:]
+    if actuators is None:
+        tau = u
+        act_res = ca.SX(0, 1)
+    else:
+        D = ca.DM(np.eye(n) - np.eye(n, k=-1))  # joint angles theta = D q
+        tau = actuators.torque(xa, u, ca.mtimes(D, q), ca.mtimes(D, qd), pa)
+        act_res = xd[2 * n:] - actuators.state_derivative(xa, u, pa)
+    Q = ca.mtimes(ca.DM(joint_matrix(n)), tau)
+    r = ca.vertcat(xd[:n] - qd, sym.residual(q, qd, xd[n:2 * n], Q, pc), act_res)
+    joints, _, _, hand, _ = sym.kinematics(q, qd, pc)
+    onehot, dist, direction = target[2:2 + n], target[2 + n], target[3 + n:5 + n]
+    pos = 0
+    for k in range(n):
+        pos += onehot[k] * (joints[:, k] + dist * ca.vertcat(-ca.cos(q[k]), ca.sin(q[k])))
+    vel = ca.jtimes(pos, q, qd)
+    jang = ca.vertcat(q[0], q[:-1] - q[1:])
+    speed = ca.vertcat(ca.dot(vel, vel), ca.dot(vel, direction))
+    term = [jang, q, hand - target[:2], speed]
+    if full_reach:
+        tx, ty = target[0], target[1]
+        rt = ca.sqrt(tx ** 2 + ty ** 2)
+        term += [(ty * ca.cos(q) + tx * ca.sin(q)) / rt, (ty * ca.sin(q) - tx * ca.cos(q)) / rt]
+    return OCPFunctions(
+        residual=ca.Function("residual", [x, xd, u, p], [r]),
+        terminal_cost=ca.Function("terminal_cost", [x, p, target], [speed]),
+        path=ca.Function("path", [x, p], [jang]),
+        terminal=ca.Function("terminal", [x, p, target], [ca.vertcat(*term)]),
+        n_target=n + 5,
+        point=ca.Function("point", [x, p, target], [pos, vel], ["x", "p", "target"],
+                          ["position", "velocity"]),
+        joint_torque=ca.Function("joint_torque", [x, u, p], [tau], ["x", "u", "p"], ["tau"]),
+    )
