@@ -38,6 +38,7 @@ import numpy as np
 
 from ocp.codegen import Evaluator, compilation_enabled, compile_functions
 from ocp.model import Chain
+from ocp.model.layout import ChainLayout
 
 __all__ = ["Dynamics", "dynamics_for", "symbolic_dynamics", "point_kinematics", "point_selector",
            "compiled_dynamics"]
@@ -103,8 +104,9 @@ def symbolic_dynamics(n: int) -> SymbolicDynamics:
     qd = ca.SX.sym("qd", n)
     qdd = ca.SX.sym("qdd", n)
     Q = ca.SX.sym("Q", n)
-    p = ca.SX.sym("p", 4 * n + 1)
-    L, m, c, inertia, g = p[0:n], p[n:2 * n], p[2 * n:3 * n], p[3 * n:4 * n], p[4 * n]
+    lay = ChainLayout(n)
+    p = ca.SX.sym("p", lay.n_chain_params)
+    L, m, c, inertia, g = p[lay.lengths], p[lay.masses], p[lay.coms], p[lay.inertias], p[lay.g]
 
     # -- kinematics (positions by hand, velocities by differentiation) ----
     joints = [ca.SX.zeros(2, 1)]
@@ -189,10 +191,11 @@ def point_kinematics(n: int) -> ca.Function:
         raise ValueError(f"n must be >= 2 segments, got {n}")
     q = ca.SX.sym("q", n)
     qd = ca.SX.sym("qd", n)
-    p = ca.SX.sym("p", 4 * n + 1)
+    lay = ChainLayout(n)
+    p = ca.SX.sym("p", lay.n_chain_params)
     sel = ca.SX.sym("segment", n)
     d = ca.SX.sym("d")
-    L = p[0:n]
+    L = p[lay.lengths]
     joint = ca.SX.zeros(2, 1)
     pos = ca.SX.zeros(2, 1)
     for k in range(n):

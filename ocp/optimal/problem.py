@@ -24,6 +24,7 @@ import numpy as np
 
 from ocp.model import Chain
 from ocp.model.conventions import joint_names
+from ocp.model.layout import ChainLayout, chain_layout
 from ocp.optimal import problem_checks as checks
 
 __all__ = ["StrikeProblem", "OBJECTIVES", "DEFAULT_RATE_LIMIT"]
@@ -176,6 +177,12 @@ class StrikeProblem:
         return self.chain.n
 
     @property
+    def layout(self) -> ChainLayout:
+        """Where the parameters, states, target, terminal rows and weights sit in the NLP's
+        vectors (:mod:`ocp.model.layout`)."""
+        return chain_layout(self.n, self.actuators)
+
+    @property
     def horizon_bounds(self) -> tuple[float, float]:
         """``(lo, hi)`` of the final time, s (equal for a fixed final time)."""
         h = self.horizon
@@ -212,7 +219,7 @@ class StrikeProblem:
         speed :attr:`speed_key` names (the distal CM is the lumped one)."""
         key, n = self.speed_key, self.n
         if key == "cm":
-            return n - 1, float(self.chain.param_vector()[3 * n - 1])
+            return n - 1, float(self.chain.param_vector()[self.layout.com(n - 1)])
         if key == "hand":
             return n - 1, float(self.chain.lengths[-1])
         pm = next(p for p in self.chain.point_masses if p.name == key)
@@ -338,16 +345,18 @@ class StrikeProblem:
             else:
                 dir_lo = self.final_speed
         p_lo, p_hi = self.joint_bounds("path")
-        k, d = self.speed_point()
+        lay = self.layout
+        x_lb, x_ub = np.empty(lay.nx), np.empty(lay.nx)  # at every mesh and collocation point
+        x_lb[lay.q], x_lb[lay.qd], x_lb[lay.activations] = -np.inf, -rate, a_lb
+        x_ub[lay.q], x_ub[lay.qd], x_ub[lay.activations] = np.inf, rate, a_ub
         return dict(
             x0=self.initial_state(), p=self.model_params(), weights=self.weights,
             u_lb=u_lb, u_ub=u_ub, T_lb=T_lb, T_ub=T_ub,
             target=self.target_vector(),
             path_lb=p_lo, path_ub=p_hi,
-            terminal_lb=np.r_[j_lo, seg_lo, -hand_b, -hand_b, sp2_lo, dir_lo],
-            terminal_ub=np.r_[j_hi, seg_hi, hand_b, hand_b, np.inf, np.inf],
-            x_lb=np.r_[np.full(n, -np.inf), np.full(n, -rate), a_lb],
-            x_ub=np.r_[np.full(n, np.inf), np.full(n, rate), a_ub])
+            terminal_lb=lay.terminal_vector(j_lo, seg_lo, -hand_b, sp2_lo, dir_lo),
+            terminal_ub=lay.terminal_vector(j_hi, seg_hi, hand_b, np.inf, np.inf),
+            x_lb=x_lb, x_ub=x_ub)
 
     def constraint_rows(self) -> tuple[tuple[int, ...], tuple[int, ...]]:
         """Rows of the path and terminal functions this problem bounds (the NLP is built
@@ -363,8 +372,9 @@ class StrikeProblem:
         k, d = self.speed_point()
         onehot = np.zeros(self.n)
         onehot[k] = 1.0
-        return np.r_[np.zeros(2) if self.hand_target is None else self.hand_target, onehot, d,
-                     (0.0, 0.0) if self.direction is None else self.direction]
+        return self.layout.target_vector(
+            np.zeros(2) if self.hand_target is None else self.hand_target, onehot, d,
+            (0.0, 0.0) if self.direction is None else self.direction)
 
     @property
     def weights(self) -> np.ndarray:
@@ -373,14 +383,16 @@ class StrikeProblem:
         Squared speeds are scaled by 1/100 and directional speeds by 1/10, so that a
         10 m/s strike costs O(1)."""
         speed = self.objective in ("cm_speed", "hand_speed", "point_speed")
-        w = np.zeros(5)
+        lay = self.layout
+        W = lay.weights
+        w = np.zeros(W.size)
         if speed and self.direction is None:
-            w[0] = -1e-2
+            w[W.terminal.start + lay.cost_speed_sq] = -1e-2
         elif speed:
-            w[1] = -1e-1
+            w[W.terminal.start + lay.cost_dir_speed] = -1e-1
         elif self.objective == "min_time":
-            w[2] = 1.0
+            w[W.time] = 1.0
         else:
-            w[3] = 1e-2
-        w[4] = self.regularisation
+            w[W.effort] = 1e-2
+        w[W.smoothness] = self.regularisation
         return w

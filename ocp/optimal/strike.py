@@ -28,6 +28,7 @@ from collections import OrderedDict
 import numpy as np
 
 from ocp.model.conventions import joint_matrix
+from ocp.model.layout import chain_layout
 from ocp.optimal.collocation import scheme
 from ocp.optimal.problem import OBJECTIVES, StrikeProblem
 from ocp.optimal.results import StrikeResult, Verification
@@ -105,6 +106,7 @@ class StrikeOCP:
             if actuators.n != self.n:
                 raise ValueError(f"actuators: {actuators.n} joints for {self.n} segments")
         self.actuators = actuators
+        self.chain_layout = chain_layout(self.n, actuators)  # where p, x, target, terminal rows sit
         if compiled not in (None, True, False):
             raise ValueError(f"compiled must be None, True or False, got {compiled!r}")
         self.compiled = compiled
@@ -176,13 +178,16 @@ class StrikeOCP:
         reach = float(np.sum(problem.chain.lengths))
         if float(np.hypot(*problem.hand_target)) < reach * (1.0 - FULL_REACH_RTOL):
             return False, rows, inputs
-        n = self.n
+        lay = self.chain_layout
         lo, hi = np.array(inputs["terminal_lb"], float), np.array(inputs["terminal_ub"], float)
-        lo[2 * n:2 * n + 2], hi[2 * n:2 * n + 2] = -np.inf, np.inf  # hand rows: replaced
-        straight = (lo[:n] == 0.0) & (hi[:n] == 0.0)                 # implied at full reach
-        lo[:n][straight], hi[:n][straight] = -np.inf, np.inf
-        lo = np.r_[lo, np.zeros(n), np.zeros(n)]
-        hi = np.r_[hi, np.zeros(n), np.full(n, np.inf)]
+        lo[lay.term_hand], hi[lay.term_hand] = -np.inf, np.inf         # hand rows: replaced
+        jang = lay.term_joint_angles
+        straight = (lo[jang] == 0.0) & (hi[jang] == 0.0)              # implied at full reach
+        lo[jang][straight], hi[jang][straight] = -np.inf, np.inf
+        size = lay.term_reach_dot.stop
+        lo, hi = np.r_[lo, np.empty(size - lo.size)], np.r_[hi, np.empty(size - hi.size)]
+        lo[lay.term_reach_cross], hi[lay.term_reach_cross] = 0.0, 0.0   # cross product = 0
+        lo[lay.term_reach_dot], hi[lay.term_reach_dot] = 0.0, np.inf    # dot product >= 0
         inputs = dict(inputs, terminal_lb=lo, terminal_ub=hi)
         term_rows = tuple(int(i) for i in np.flatnonzero(np.isfinite(lo) | np.isfinite(hi)))
         return True, (rows[0], term_rows), inputs
@@ -214,7 +219,7 @@ class StrikeOCP:
             t_out = np.unique(np.round(self.node_times(T, N).ravel(), 14))
             t_out = np.union1d(t_out, [T])
         x0 = np.asarray(problem.x0, float)
-        return simulate(problem.chain, t_out, inp, x0[:self.n], x0[self.n:], events=(),
+        return simulate(problem.chain, t_out, inp, x0[self.chain_layout.q], x0[self.chain_layout.qd], events=(),
                         actuators=problem.actuators, a0=problem.a0)
 
     def guess_from_controls(self, problem: StrikeProblem, T: float, U: np.ndarray,
@@ -316,7 +321,10 @@ class StrikeOCP:
     def _objective_speed(self, problem: StrikeProblem, x: np.ndarray) -> float:
         """The objective's speed at state ``x`` (m/s): the point's speed or its velocity
         component along the direction (the NLP's own point function)."""
-        x = np.r_[np.asarray(x, float).ravel()[:2 * self.n], np.zeros(self.funcs.nx - 2 * self.n)]
+        lay = self.chain_layout
+        x_full = np.zeros(lay.nx)  # activations (which the point does not depend on) at 0
+        x_full[lay.mechanical] = np.asarray(x, float).ravel()[lay.mechanical]
+        x = x_full
         _, vel = self.funcs.point(x, problem.model_params(), problem.target_vector())
         vel = np.asarray(vel).ravel()
         if problem.direction is not None:
@@ -368,7 +376,7 @@ class StrikeOCP:
 
     def _result(self, problem: StrikeProblem, nlp: DirectCollocation, raw,
                 build_time: float = 0.0) -> StrikeResult:
-        n, sc = self.n, nlp.scheme
+        n, sc, lay = self.n, nlp.scheme, self.chain_layout
         chain = problem.chain
         tn = nlp.node_times(raw.T)                      # (N, d + 1)
         nodes = nlp.node_states(raw.X, raw.XC)          # (nx, N, d + 1)
@@ -382,7 +390,7 @@ class StrikeOCP:
         tau_nodes = np.asarray(tau_f(nodes.reshape(nx, -1), u_nodes.reshape(u_nodes.shape[0], -1),
                                      np.repeat(p[:, None], N * nd, 1))).reshape(n, N, nd)
         Q_nodes = np.einsum("ij,jkl->ikl", joint_matrix(n), tau_nodes)
-        power = np.sum(Q_nodes * nodes[n:2 * n], axis=0)  # (N, d + 1), W
+        power = np.sum(Q_nodes * nodes[lay.qd], axis=0)  # (N, d + 1), W
         h = raw.T / nlp.N
         inc = h * power @ sc.A                          # (N, d + 2): to each node, then to 1
         W_mesh = np.concatenate([[0.0], np.cumsum(inc[:, -1])])
@@ -401,8 +409,8 @@ class StrikeOCP:
         if problem.actuators is not None:
             act = problem.actuators
             extra = {nm: u_all[:, i] for i, nm in enumerate(act.control_names)}
-            extra.update({nm: X_all[2 * n + i] for i, nm in enumerate(act.state_names)})
-        traj = Trajectory.from_states(chain, t_all, X_all[:n].T, X_all[n:2 * n].T, tau, work=W_all,
+            extra.update({nm: X_all[lay.activation(i)] for i, nm in enumerate(act.state_names)})
+        traj = Trajectory.from_states(chain, t_all, X_all[lay.q].T, X_all[lay.qd].T, tau, work=W_all,
                                       extra=extra)
         status = "not_verified" if raw.success else "solver_failed"
         rate_active = bool(np.abs(traj.qd).max() >= 0.999 * problem.rate_limit)

@@ -16,6 +16,7 @@ import numpy as np
 
 from ocp.model.conventions import joint_matrix
 from ocp.model.dynamics import symbolic_dynamics
+from ocp.model.layout import chain_layout
 from ocp.optimal.transcription import OCPFunctions
 
 __all__ = ["strike_functions"]
@@ -47,42 +48,48 @@ def strike_functions(n: int, actuators=None, full_reach: bool = False) -> OCPFun
     :meth:`ocp.optimal.problem.StrikeProblem.target_vector`).
     """
     sym = symbolic_dynamics(n)
-    ns = 0 if actuators is None else actuators.n_states
+    lay = chain_layout(n, actuators)
     nu = n if actuators is None else actuators.n_controls
-    npa = 0 if actuators is None else actuators.n_params
-    x, xd = ca.SX.sym("x", 2 * n + ns), ca.SX.sym("xd", 2 * n + ns)
-    u, p = ca.SX.sym("u", nu), ca.SX.sym("p", 4 * n + 1 + npa)
-    target = ca.SX.sym("target", n + 5)
-    q, qd, xa = x[:n], x[n:2 * n], x[2 * n:]
-    pc, pa = p[:4 * n + 1], p[4 * n + 1:]
+    x, xd = ca.SX.sym("x", lay.nx), ca.SX.sym("xd", lay.nx)
+    u, p = ca.SX.sym("u", nu), ca.SX.sym("p", lay.n_params)
+    target = ca.SX.sym("target", lay.n_target)
+    q, qd, xa = x[lay.q], x[lay.qd], x[lay.activations]
+    pc, pa = p[lay.chain_params], p[lay.actuator_params]
     if actuators is None:
         tau = u
         act_res = ca.SX(0, 1)
     else:
         D = ca.DM(np.eye(n) - np.eye(n, k=-1))  # joint angles theta = D q
         tau = actuators.torque(xa, u, ca.mtimes(D, q), ca.mtimes(D, qd), pa)
-        act_res = xd[2 * n:] - actuators.state_derivative(xa, u, pa)
+        act_res = xd[lay.activations] - actuators.state_derivative(xa, u, pa)
     Q = ca.mtimes(ca.DM(joint_matrix(n)), tau)
-    r = ca.vertcat(xd[:n] - qd, sym.residual(q, qd, xd[n:2 * n], Q, pc), act_res)
+    r = ca.vertcat(xd[lay.q] - qd, sym.residual(q, qd, xd[lay.qd], Q, pc), act_res)
     joints, _, _, hand, _ = sym.kinematics(q, qd, pc)
-    onehot, dist, direction = target[2:2 + n], target[2 + n], target[3 + n:5 + n]
+    onehot, dist = target[lay.target_segment], target[lay.target_distance]
+    direction = target[lay.target_direction]
     pos = 0
     for k in range(n):
         pos += onehot[k] * (joints[:, k] + dist * ca.vertcat(-ca.cos(q[k]), ca.sin(q[k])))
     vel = ca.jtimes(pos, q, qd)
     jang = ca.vertcat(q[0], q[:-1] - q[1:])
+    # terminal cost rows (lay.cost_speed_sq, lay.cost_dir_speed)
     speed = ca.vertcat(ca.dot(vel, vel), ca.dot(vel, direction))
-    term = [jang, q, hand - target[:2], speed]
-    if full_reach:
-        tx, ty = target[0], target[1]
+    # terminal rows: lay.term_joint_angles, term_segment_angles, term_hand, then the speeds
+    term = [jang, q, hand - target[lay.target_hand], speed]
+    if full_reach:  # lay.term_reach_cross, lay.term_reach_dot
+        h0 = lay.target_hand.start
+        tx, ty = target[h0], target[h0 + 1]
         rt = ca.sqrt(tx ** 2 + ty ** 2)
         term += [(ty * ca.cos(q) + tx * ca.sin(q)) / rt, (ty * ca.sin(q) - tx * ca.cos(q)) / rt]
+    terminal = ca.vertcat(*term)
+    assert speed.shape[0] == lay.n_cost
+    assert terminal.shape[0] == (lay.term_reach_dot.stop if full_reach else lay.n_terminal)
     return OCPFunctions(
         residual=ca.Function("residual", [x, xd, u, p], [r]),
         terminal_cost=ca.Function("terminal_cost", [x, p, target], [speed]),
         path=ca.Function("path", [x, p], [jang]),
-        terminal=ca.Function("terminal", [x, p, target], [ca.vertcat(*term)]),
-        n_target=n + 5,
+        terminal=ca.Function("terminal", [x, p, target], [terminal]),
+        n_target=lay.n_target,
         point=ca.Function("point", [x, p, target], [pos, vel], ["x", "p", "target"],
                           ["position", "velocity"]),
         joint_torque=ca.Function("joint_torque", [x, u, p], [tau], ["x", "u", "p"], ["tau"]),

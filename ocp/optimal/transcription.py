@@ -29,6 +29,7 @@ import time
 import casadi as ca
 import numpy as np
 
+from ocp.model.layout import WeightLayout
 from ocp.optimal.assembly import _INTERVAL_CACHE, AssembledDerivatives  # noqa: F401
 from ocp.optimal.collocation import scheme
 from ocp.optimal.nlp_types import Layout, NLPSolution, OCPFunctions, SolverSettings
@@ -110,7 +111,8 @@ class DirectCollocation(AssembledDerivatives):
         self.n_inner = d - 1 if self.shared_end else d
         blocks = [("X", (nx, self.N + 1)), ("XC", (nx, self.N * self.n_inner)), ("U", (nu, nU))]
         self.layout = Layout(blocks + ([("T", (1,))] if self.free_time else []))
-        self.n_weights = funcs.n_cost + 3  # terminal terms, time, effort, smoothness
+        self.weight_layout = WeightLayout(funcs.n_cost)  # terminal terms, time, effort, smoothness
+        self.n_weights = self.weight_layout.size
         self.plan = Layout([("x0", (nx,)), ("p", (funcs.np,)), ("target", (funcs.n_target,)),
                             ("weights", (self.n_weights,))]
                            + ([] if self.free_time else [("T", (1,))]))
@@ -137,8 +139,9 @@ class DirectCollocation(AssembledDerivatives):
         if f.terminal is not None and self.terminal_rows:
             tail.append(("terminal", f.terminal(X[:, N], p, target)[list(self.terminal_rows)]))
         dU = U[:, 1:] - U[:, :-1]
-        f_small = (ca.dot(wts[:f.n_cost], f.terminal_cost(X[:, N], p, target)) + wts[f.n_cost] * T
-                   + wts[f.n_cost + 2] * ca.sumsqr(dU))
+        W = self.weight_layout
+        f_small = (ca.dot(wts[W.terminal], f.terminal_cost(X[:, N], p, target)) + wts[W.time] * T
+                   + wts[W.smoothness] * ca.sumsqr(dU))
         return f_small, head, tail
 
     def _mesh_inputs(self, w, P):
@@ -157,7 +160,7 @@ class DirectCollocation(AssembledDerivatives):
         z, pT, r, effort = self._local_function()
         Z, pT_s = self._mesh_inputs(ws, Ps)
         R, E = ca.Function("interval", [z, pT], [r, effort]).map(self.N)(Z, pT_s)
-        w_eff = self.plan.unpack(Ps, "weights")[self.funcs.n_cost + 1]
+        w_eff = self.plan.unpack(Ps, "weights")[self.weight_layout.effort]
         J = f_small + w_eff * ca.sum2(E)
         g = ca.vertcat(*[b for _, b in head], ca.vec(R), *[b for _, b in tail])
         self.g_layout = Layout([(name, (b.shape[0],)) for name, b in head]

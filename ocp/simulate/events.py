@@ -52,12 +52,12 @@ def _event_function(model, name, time_function=None):
     """
     g_of, _ = EVENTS[name]
     x, u, t, p = _symbols(model)
-    n = model.n
     val = (time_function.expression(t, model.nu) if time_function is not None
            else u[:model.nu] + u[model.nu:] * t)
     xdot = _xdot(model, x, val, p)
-    q, qd, qdd = x[:n], x[n:2 * n], xdot[n:2 * n]
-    g = g_of(q, qd, qdd, p[:4 * n + 1])
+    lay = model.layout
+    q, qd, qdd = x[lay.q], x[lay.qd], xdot[lay.qd]
+    g = g_of(q, qd, qdd, p[lay.chain_params])
     gdot = ca.jtimes(g, x, xdot) + ca.jacobian(g, t)
     return ca.Function(f"event_{name}", [x, u, t, p], [g, gdot])
 

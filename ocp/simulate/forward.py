@@ -117,7 +117,7 @@ class SimulationResult(Trajectory):
             F, _ = _integrator(d["inp"], d["models"][j], (1.0,), *d["tol"], d["compiled"])
             x = F({F.index_in("x0"): d["X"][:, k],
                    F.index_in("p"): np.concatenate([d["p"], [grid[k], time - grid[k]], d["AB"][:, j]])})[0]
-        return x.ravel()[:2 * self.chain.n]
+        return x.ravel()[d["models"][j].layout.mechanical]
 
 
 def simulate(
@@ -259,7 +259,7 @@ def simulate(
 def _integrate(chain, t, inp, tau_in, q0, qd0, model, events, tol, interrupt, a0, release,
                compiled=False):
     """The body of :func:`simulate`, on validated arguments."""
-    n, nu = model.n, model.nu
+    n, nu, lay = model.n, model.nu, model.layout
     rtol, atol, method, max_num_steps = tol
     knots = np.union1d(inp.knots(), release)
     knots = knots[(knots > t[0]) & (knots < t[-1])]
@@ -329,9 +329,9 @@ def _integrate(chain, t, inp, tau_in, q0, qd0, model, events, tol, interrupt, a0
         if model.actuators is not None:
             act = model.actuators
             extra = {nm: tau_in[:, i] for i, nm in enumerate(act.control_names)}
-            extra.update({nm: X[2 * n + i, out_idx] for i, nm in enumerate(act.state_names)})
-    traj = Trajectory.from_states(chain, t, X[:n, out_idx].T, X[n:2 * n, out_idx].T,
-                                  tau_out, work=X[-1, out_idx], convention=model.convention,
+            extra.update({nm: X[lay.activation(i), out_idx] for i, nm in enumerate(act.state_names)})
+    traj = Trajectory.from_states(chain, t, X[lay.q, out_idx].T, X[lay.qd, out_idx].T,
+                                  tau_out, work=X[lay.work, out_idx], convention=model.convention,
                                   extra=extra, compiled=None if compiled else False)
     res = SimulationResult(**traj.__dict__, events=found, settings={
         "integrator": "cvodes", "method": method, "rtol": rtol, "atol": atol,

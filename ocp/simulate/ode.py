@@ -21,6 +21,7 @@ import numpy as np
 from ocp.codegen import Evaluator, compilation_enabled, compile_functions
 from ocp.model.conventions import joint_matrix
 from ocp.model.dynamics import symbolic_dynamics
+from ocp.model.layout import ChainLayout, chain_layout
 from ocp.simulate.inputs import Constant, TimeFunction
 
 
@@ -48,12 +49,17 @@ class _Model:
         return self.n if self.actuators is None else self.actuators.n_controls
 
     @property
+    def layout(self) -> ChainLayout:
+        """Where the parameters and the states sit in ``p`` and ``x``."""
+        return chain_layout(self.n, self.actuators)
+
+    @property
     def n_params(self) -> int:
-        return 4 * self.n + 1 + (0 if self.actuators is None else self.actuators.n_params)
+        return self.layout.n_params
 
     @property
     def nx(self) -> int:
-        return 2 * self.n + self.ns + 1  # (q, q', activations, work)
+        return self.layout.n_sim_states  # (q, q', activations, work)
 
     def unlocked(self) -> "_Model":
         return _Model(self.n, self.convention, self.actuators, ())
@@ -75,17 +81,17 @@ def _symbols(model: _Model):
 def _rhs(model: _Model, x, inp_value, p):
     """``(x', tau_net)``: the state derivative and the net joint torques (N m; at a locked
     joint the torque that holds it), for input value ``inp_value``."""
-    n, ns = model.n, model.ns
+    n, lay = model.n, model.layout
     sym = symbolic_dynamics(n)
-    q, qd, xa = x[:n], x[n:2 * n], x[2 * n:2 * n + ns]
-    pc = p[:4 * n + 1]
+    q, qd, xa = x[lay.q], x[lay.qd], x[lay.activations]
+    pc = p[lay.chain_params]
     J = ca.DM(joint_matrix(n))
     if model.actuators is None:
         A = joint_matrix(n) if model.convention == "joint" else np.eye(n)
         Q = ca.mtimes(ca.DM(A), inp_value)
         xa_dot = ca.SX(0, 1)
     else:
-        act, pa = model.actuators, p[4 * n + 1:]
+        act, pa = model.actuators, p[lay.actuator_params]
         Q = act.generalised_forces(xa, inp_value, q, qd, pa)
         xa_dot = act.state_derivative(xa, inp_value, pa)
     if any(model.locked):
