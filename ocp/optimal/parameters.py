@@ -299,11 +299,9 @@ def set_parameters(problem: StrikeProblem, values: Mapping[str, float]) -> Strik
                 act = act.with_params(act_values)
         except (KeyError, ValueError) as exc:
             raise ValueError(f"{said(act_names)}: {exc.args[0] if exc.args else exc}") from None
-        from ocp.actuators import IdealTorque
-
         for joint, factor in strengths.items():
             name = f"actuators.{joint}.strength"
-            if factor == 0 and not isinstance(act.joint(joint), IdealTorque):
+            if factor == 0 and not act.joint(joint).allows_zero_strength:
                 raise ValueError(
                     f"{name} = 0 is refused: the {joint}'s muscle-like torque generators need "
                     "an isometric torque tau_iso > 0; give a small positive factor (0.05 leaves "
@@ -329,7 +327,7 @@ def parameter_unit(name: str) -> str:
     ParameterError
         If ``name`` does not follow the naming convention.
     """
-    from ocp.actuators import _RULES
+    from ocp.actuators.registry import PARAMETER_RULES
 
     if not isinstance(name, str):
         raise ParameterError(f"parameter name must be a string, got {name!r}")
@@ -351,8 +349,8 @@ def parameter_unit(name: str) -> str:
     if parts[0] == "actuators" and len(parts) >= 3:
         if parts[-1] == "strength":
             return "1"
-        if parts[-1] in _RULES:
-            unit = _RULES[parts[-1]][2]
+        if parts[-1] in PARAMETER_RULES:  # every registered actuator type's fields
+            unit = PARAMETER_RULES[parts[-1]][2]
             return "1" if unit.startswith("(") else unit
     raise ParameterError(
         f"{name!r} is not a parameter name: names are chain.<segment>.(length_m|mass_kg|com_m|"

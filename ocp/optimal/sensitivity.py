@@ -375,29 +375,27 @@ def sensitivities(ocp, result: StrikeResult, names=None) -> pd.DataFrame:
         for j, nm in enumerate(joint_names(n)):    # bounds (-tau_max, tau_max)
             grad[f"tau_max.{nm}"] = (float(dhi[j].sum() - dlo[j].sum()), "bounds")
     else:
-        from ocp.actuators import IdealTorque
-
         act = problem.actuators
         pa = act.default_params()
         vals = act.unpack(pa)
         dJ_dpa = dJ_dp[n_chain:]
         for k, nm in enumerate(act.param_names):
             grad[f"actuators.{nm}"] = (float(dJ_dpa[k]), "parameters")
-        k = 0
-        for j in act.joints:
-            if isinstance(j, IdealTorque):  # bounds (-tau_max_neg, tau_max_pos) of its one control
-                # (their entries of P enter no equation: lam_p adds exactly 0, kept for the rule)
-                pos = float(dhi[k].sum()) + grad[f"actuators.{j.name}.tau_max_pos"][0]
-                neg = float(-dlo[k].sum()) + grad[f"actuators.{j.name}.tau_max_neg"][0]
-                grad[f"actuators.{j.name}.tau_max_pos"] = (pos, "bounds")
-                grad[f"actuators.{j.name}.tau_max_neg"] = (neg, "bounds")
-                grad[f"actuators.{j.name}.strength"] = (j.tau_max_pos * pos + j.tau_max_neg * neg, "bounds")
-                k += 1
-                continue
-            s = sum(vals[f"{j.name}.{lab}.tau_iso"] * grad[f"actuators.{j.name}.{lab}.tau_iso"][0]
-                    for _, lab, _ in j.generators)
-            grad[f"actuators.{j.name}.strength"] = (float(s), "parameters")
-            k += 2
+        # control bounds that are parameters (an ideal torque's (-tau_max_neg, tau_max_pos)):
+        # bound = scale * p[name], so dJ/dp[name] += scale * dJ/d(bound); their entries of P enter
+        # no equation (lam_p adds exactly 0, kept for the rule)
+        for k, (lo, hi) in enumerate(act.control_bound_params):
+            for bound, d in ((hi, dhi), (lo, dlo)):
+                if bound is not None:
+                    scale, pname = bound
+                    term = float(d[k].sum()) if scale == 1.0 else float((scale * d[k]).sum())
+                    grad[f"actuators.{pname}"] = (term + grad[f"actuators.{pname}"][0], "bounds")
+        # a joint's strength scales its strength parameters: dJ/d(strength) = sum_i v_i dJ/dv_i
+        for joint in act.names:
+            scaled = act.strength_params(joint)
+            s = sum(vals[nm] * grad[f"actuators.{nm}"][0] for nm in scaled)
+            via = "bounds" if any(grad[f"actuators.{nm}"][1] == "bounds" for nm in scaled) else "parameters"
+            grad[f"actuators.{joint}.strength"] = (float(s), via)
 
     # horizon: a parameter of a fixed-time NLP, a bounded variable of a free-time one
     if free:

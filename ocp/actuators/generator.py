@@ -1,0 +1,147 @@
+"""One direction of one joint: the Hill-type torque generator ``T = a tau_iso f_v(w) f_theta(theta)``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Mapping
+
+from ocp.actuators.curves import ACT_SMOOTHING, FV_SMOOTHING, TAU_ACT, TAU_DEACT, force_velocity, torque_angle
+from ocp.actuators.validation import Rule, check_value
+from ocp.model import check_real as _real
+
+__all__ = ["TorqueGenerator", "GENERATOR_RULES"]
+
+_ACTIVATION_MODES = ("dynamics", "direct")
+
+#: field -> (test, requirement text, unit) for every generator parameter.
+GENERATOR_RULES: dict[str, Rule] = {
+    "tau_iso": (lambda v: v > 0, "> 0", "N m"),
+    "w_max": (lambda v: v > 0, "> 0", "rad/s"),
+    "curvature": (lambda v: v > 0, "> 0", "(dimensionless Hill G)"),
+    "ecc_plateau": (lambda v: v >= 1, ">= 1 (a muscle is at least as strong lengthening as isometric)",
+                    "(times tau_iso)"),
+    "ecc_slope_ratio": (lambda v: v > 0, "> 0", "(dimensionless)"),
+    "smoothing": (lambda v: 0 < v <= 0.2, "in (0, 0.2]", "(fraction of w_max)"),
+    "angle_opt": (lambda v: True, "finite", "rad"),
+    "angle_width": (lambda v: v > 0, "> 0", "rad"),
+    "tau_act": (lambda v: v > 0, "> 0", "s"),
+    "tau_deact": (lambda v: v > 0, "> 0", "s"),
+    "act_smoothing": (lambda v: v > 0, "> 0", "(activation units)"),
+}
+
+
+def _check(field_name: str, value, owner: str) -> float:
+    return check_value(field_name, value, owner, GENERATOR_RULES)
+
+
+_FV_FIELDS = ("tau_iso", "w_max", "curvature", "ecc_plateau", "ecc_slope_ratio", "smoothing")
+_ANGLE_FIELDS = ("angle_opt", "angle_width")
+_ACT_FIELDS = ("tau_act", "tau_deact", "act_smoothing")
+
+
+@dataclass(frozen=True)
+class TorqueGenerator:
+    """One direction of one joint: ``T = a * tau_iso * f_v(w) * f_theta(theta)`` >= 0, N m.
+
+    Parameters
+    ----------
+    name : str
+        Label used in messages (e.g. ``"elbow extensors"``).
+    tau_iso : float, N m
+        Maximal isometric torque at the optimal angle, > 0.
+    w_max : float, rad/s
+        Maximal shortening velocity, > 0: f_v = 0 (to the smoothing) at and above it.
+    curvature : float
+        Hill curvature G > 0 of the concentric hyperbola (1 - x)/(1 + G x).
+    ecc_plateau : float
+        Eccentric plateau f_ecc >= 1: f_v for fast lengthening.
+    ecc_slope_ratio : float
+        Slope of the eccentric branch at w = 0- over the concentric slope 1 + G; 1 (default)
+        makes the sharp curve's slope continuous at zero.
+    smoothing : float
+        Width of the smooth corners as a fraction of w_max, in (0, 0.2]; the default
+        :data:`FV_SMOOTHING` has the stated error :data:`FV_MAX_ERROR`.
+    angle_opt, angle_width : float or None, rad
+        Optimal joint angle theta_j and width of the Gaussian torque-angle factor; both None
+        (default) for f_theta = 1.
+    activation : {"dynamics", "direct"}
+        ``"dynamics"``: the control is the excitation u, activation a is a state with
+        first-order dynamics; ``"direct"``: the control is the activation, no state.
+    tau_act, tau_deact : float, s
+        Activation and deactivation time constants, > 0 (used with ``"dynamics"``).
+    act_smoothing : float
+        Width of the tanh blend between them, in units of activation, > 0.
+    a_min, a_max : float
+        Bounds of the control (excitation or activation) and of the activation state,
+        0 <= a_min < a_max <= 1.
+    source : str
+        Where the values come from (free text, carried into metadata).
+    """
+
+    name: str
+    tau_iso: float
+    w_max: float
+    curvature: float = 3.0
+    ecc_plateau: float = 1.4
+    ecc_slope_ratio: float = 1.0
+    smoothing: float = FV_SMOOTHING
+    angle_opt: float | None = None
+    angle_width: float | None = None
+    activation: str = "dynamics"
+    tau_act: float = TAU_ACT
+    tau_deact: float = TAU_DEACT
+    act_smoothing: float = ACT_SMOOTHING
+    a_min: float = 0.0
+    a_max: float = 1.0
+    source: str = field(default="", compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        owner = f"TorqueGenerator {self.name!r}"
+        for f in _FV_FIELDS + _ACT_FIELDS:
+            object.__setattr__(self, f, _check(f, getattr(self, f), owner))
+        if (self.angle_opt is None) != (self.angle_width is None):
+            raise ValueError(f"{owner}: angle_opt and angle_width must be given together "
+                             f"(or both None for no torque-angle factor), got angle_opt={self.angle_opt!r}, "
+                             f"angle_width={self.angle_width!r}")
+        if self.angle_opt is not None:
+            for f in _ANGLE_FIELDS:
+                object.__setattr__(self, f, _check(f, getattr(self, f), owner))
+        if self.activation not in _ACTIVATION_MODES:
+            raise ValueError(f"{owner}: activation must be one of {_ACTIVATION_MODES}, got {self.activation!r}")
+        lo = _real(self.a_min, f"{owner}: a_min")
+        hi = _real(self.a_max, f"{owner}: a_max")
+        if not 0.0 <= lo < hi <= 1.0:
+            raise ValueError(f"{owner}: activation bounds must satisfy 0 <= a_min < a_max <= 1, "
+                             f"got a_min={lo}, a_max={hi}")
+        object.__setattr__(self, "a_min", lo)
+        object.__setattr__(self, "a_max", hi)
+
+    @property
+    def has_state(self) -> bool:
+        """True when the activation is a state (``activation="dynamics"``)."""
+        return self.activation == "dynamics"
+
+    @property
+    def angle_dependent(self) -> bool:
+        return self.angle_opt is not None
+
+    @property
+    def param_fields(self) -> tuple[str, ...]:
+        """Names of this generator's entries in the parameter vector, in order."""
+        return (_FV_FIELDS + (_ANGLE_FIELDS if self.angle_dependent else ())
+                + (_ACT_FIELDS if self.has_state else ()))
+
+    def param_values(self) -> tuple[float, ...]:
+        return tuple(float(getattr(self, f)) for f in self.param_fields)
+
+    def torque(self, a, theta, w, p: Mapping):
+        """Expression of T >= 0 given activation, joint angle, shortening velocity and ``p[field]``."""
+        T = a * p["tau_iso"] * force_velocity(w, p["w_max"], p["curvature"], p["ecc_plateau"],
+                                              p["ecc_slope_ratio"], p["smoothing"])
+        if self.angle_dependent:
+            T = T * torque_angle(theta, p["angle_opt"], p["angle_width"])
+        return T
+
+    def replace(self, **changes) -> "TorqueGenerator":
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
