@@ -122,6 +122,7 @@ from ocp.actuators.generator import TorqueGenerator
 from ocp.actuators.ideal import IdealTorque
 from ocp.actuators.joint import JointActuator
 from ocp.actuators.layout import ParamLayout
+from ocp.actuators.passive import PassiveJoint
 from ocp.actuators.protocol import Actuator, ActuatorBase, JointExpressions, Parameter, Variable
 from ocp.actuators.registry import (
     ACTUATOR_TYPES,
@@ -146,7 +147,7 @@ __all__ = [
     "POSITIVE_LABELS", "DEFAULT_PARAMETERS", "ParameterRow",
     "force_velocity", "force_velocity_sharp", "torque_angle", "activation_rate",
     "force_velocity_function", "activation_function", "fv_max_error",
-    "TorqueGenerator", "IdealTorque", "JointActuator", "ArmActuators", "ParamLayout",
+    "TorqueGenerator", "IdealTorque", "JointActuator", "PassiveJoint", "ArmActuators", "ParamLayout",
     "default_generator", "default_joint_actuator", "default_arm_actuators",
     "joint_coordinates_function",
     "Actuator", "ActuatorBase", "Variable", "Parameter", "JointExpressions",

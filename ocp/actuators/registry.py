@@ -13,6 +13,7 @@ from typing import Mapping
 
 from ocp.actuators.ideal import IdealTorque
 from ocp.actuators.joint import JointActuator
+from ocp.actuators.passive import PassiveJoint
 from ocp.actuators.protocol import Actuator
 from ocp.actuators.validation import Rule
 
@@ -99,3 +100,4 @@ def parameter_unit(field: str) -> str:
 
 register_actuator_type("IdealTorque", IdealTorque)
 register_actuator_type("JointActuator", JointActuator)
+register_actuator_type("PassiveJoint", PassiveJoint)
