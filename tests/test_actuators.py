@@ -1,4 +1,5 @@
-"""The actuator family of ocp/actuators.py: curves, activation dynamics, signs, parameters, validation.
+"""The actuator family of the ocp.actuators package: curves, activation dynamics, signs, parameters,
+validation, the per-joint protocol and the registry.
 
 Every tolerance is stated with the reason for its size next to it.
 """
@@ -765,3 +766,118 @@ def test_three_segment_forward_simulation_with_all_muscles():
     assert np.abs(sim.work_energy_residual).max() <= 1e-8 * np.abs(W).max()
     ang = np.column_stack([sim.q[:, 0], sim.q[:, 0] - sim.q[:, 1], sim.q[:, 1] - sim.q[:, 2]])
     assert ang[-1, 0] > ang[0, 0] and ang[-1, 1] < ang[0, 1] and ang[-1, 2] < ang[0, 2]
+
+
+# ---------------------------------------------------------------------------
+# the per-joint protocol and the registry
+# ---------------------------------------------------------------------------
+def _one_of_each():
+    from ocp.actuators import PassiveJoint
+
+    return {"IdealTorque": IdealTorque("elbow", 20.0, 5.0), "JointActuator": default_joint_actuator("elbow"),
+            "PassiveJoint": PassiveJoint("elbow", 2.0, 0.1, 0.4)}
+
+
+def test_every_registered_type_implements_the_protocol():
+    """Every registered type: an Actuator (the runtime protocol), its to_dict names its registry
+    type, from_dict inverts it, its parameters have units in PARAMETER_RULES, and ArmActuators
+    prefixes its controls, states and parameters with the joint name in its own order."""
+    from ocp.actuators import ACTUATOR_TYPES, PARAMETER_RULES, Actuator
+
+    samples = _one_of_each()
+    assert list(ACTUATOR_TYPES)[:3] == ["IdealTorque", "JointActuator", "PassiveJoint"]
+    for name, j in samples.items():
+        assert isinstance(j, Actuator) and ACTUATOR_TYPES[name] is type(j)
+        d = j.to_dict()
+        assert d["type"] == name and d["joint"] == "elbow"
+        assert type(j).from_dict(d) == j
+        for par in j.parameters():
+            assert par.rule in PARAMETER_RULES
+        arm = ArmActuators([IdealTorque("shoulder", 30.0), j])
+        assert arm.control_names[1:] == tuple(f"elbow.{c.name}" for c in j.controls())
+        assert arm.state_names == tuple(f"elbow.{s.name}" for s in j.states())
+        assert arm.param_names[2:] == tuple(f"elbow.{p.name}" for p in j.parameters())
+        assert arm.strength_params("elbow") == tuple(f"elbow.{p}" for p in j.strength_parameters())
+    ideal = ArmActuators([IdealTorque("shoulder", 30.0), samples["IdealTorque"]])
+    assert ideal.control_bound_params[1] == ((-1.0, "elbow.tau_max_neg"), (1.0, "elbow.tau_max_pos"))
+    assert ArmActuators([samples["JointActuator"]]).control_bound_params == ((None, None), (None, None))
+
+
+def test_registry_refuses_incomplete_conflicting_or_duplicate_types(monkeypatch):
+    """register_actuator_type: a class lacking a protocol member (TypeError naming it), a name
+    other than its type_name, a name taken by another class, a field whose rule conflicts with a
+    registered one (ValueError each); re-registering the same class is harmless. A toy type
+    registered for the test works in ArmActuators and round-trips through from_dict."""
+    from dataclasses import dataclass
+    from typing import ClassVar
+
+    from ocp.actuators import ACTUATOR_TYPES, PARAMETER_RULES, register_actuator_type
+    from ocp.actuators.protocol import ActuatorBase, JointExpressions, Parameter, Variable
+
+    monkeypatch.setattr("ocp.actuators.registry.ACTUATOR_TYPES", dict(ACTUATOR_TYPES))
+    monkeypatch.setattr("ocp.actuators.registry.PARAMETER_RULES", dict(PARAMETER_RULES))
+    from ocp.actuators import registry
+
+    class Bare:
+        pass
+
+    with pytest.raises(TypeError, match="lacks .*'controls'"):
+        register_actuator_type("Bare", Bare)
+
+    @dataclass(frozen=True)
+    class Offset(ActuatorBase):
+        """tau = u + offset, |u| <= 1."""
+        name: str
+        offset: float
+        type_name: ClassVar[str] = "Offset"
+        PARAM_RULES: ClassVar[dict] = {"offset": (lambda v: True, "finite", "N m")}
+
+        def controls(self):
+            return (Variable("u", -1.0, 1.0),)
+
+        def parameters(self):
+            return (Parameter("offset", self.offset, "offset"),)
+
+        def expressions(self, theta, theta_dot, x, u, p):
+            return JointExpressions(u[0] + p["offset"], (), (), ())
+
+        def with_values(self, values):
+            return Offset(self.name, values["offset"])
+
+        def strength_parameters(self, direction=None):
+            return ("offset",)
+
+        def describe(self):
+            return f"{self.name}: offset {self.offset}"
+
+        def to_dict(self):
+            return {"joint": self.name, "type": "Offset", "offset": self.offset}
+
+        @classmethod
+        def from_dict(cls, d):
+            return cls(d["joint"], d["offset"])
+
+    with pytest.raises(ValueError, match="type_name is 'Offset'"):
+        register_actuator_type("Shift", Offset)
+
+    class Impostor(Offset):
+        type_name: ClassVar[str] = "IdealTorque"
+
+    with pytest.raises(ValueError, match="'IdealTorque' is already registered as IdealTorque"):
+        register_actuator_type("IdealTorque", Impostor)
+    register_actuator_type("Offset", Offset)
+    register_actuator_type("Offset", Offset)  # the same class again: no error
+    assert registry.ACTUATOR_TYPES["Offset"] is Offset and registry.PARAMETER_RULES["offset"][2] == "N m"
+    arm = ArmActuators([IdealTorque("shoulder", 30.0), Offset("elbow", 0.25)])
+    assert float(arm.torque([], [0.0, 0.5], [0.0, 0.0], [0.0, 0.0], arm.default_params())[1]) == 0.75
+    assert ArmActuators.from_dict(arm.to_dict()) == arm
+
+    @dataclass(frozen=True)
+    class Clash(Offset):
+        type_name: ClassVar[str] = "Clash"
+        PARAM_RULES: ClassVar[dict] = {"stiffness": (lambda v: v > 0, "> 0", "N m/deg")}
+
+    with pytest.raises(ValueError, match="field 'stiffness'.*conflicts"):
+        register_actuator_type("Clash", Clash)
+    with pytest.raises(KeyError, match="unknown actuator type 'Nope'"):
+        ArmActuators.from_dict({"joints": [{"joint": "elbow", "type": "Nope"}]})

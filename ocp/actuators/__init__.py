@@ -86,8 +86,8 @@ each of its generators (positive first), ``j.<label>.tau_iso, w_max,
 curvature, ecc_plateau, ecc_slope_ratio, smoothing`` then ``angle_opt,
 angle_width`` (only with a torque-angle factor) then ``tau_act, tau_deact,
 act_smoothing`` (only with activation dynamics); for an :class:`IdealTorque`
-joint ``j.tau_max_pos, j.tau_max_neg``. :class:`ParamLayout` is the one place
-that packs and unpacks it.
+joint ``j.tau_max_pos, j.tau_max_neg``; for a :class:`PassiveJoint` ``j.stiffness,
+j.damping, j.rest_angle``. :class:`ParamLayout` is the one place that packs and unpacks it.
 
 Default parameters are in the single table :data:`DEFAULT_PARAMETERS`; see
 docs/actuators.md for the model, the stated errors and the sources.
@@ -97,7 +97,8 @@ The package, one concept per module
 :mod:`~ocp.actuators.curves` (torque-velocity, torque-angle, activation, the smoothing error),
 :mod:`~ocp.actuators.generator` (:class:`TorqueGenerator`), :mod:`~ocp.actuators.protocol` (the
 per-joint :class:`~ocp.actuators.protocol.Actuator` protocol), one module per actuator type
-(:mod:`~ocp.actuators.ideal`, :mod:`~ocp.actuators.joint`), :mod:`~ocp.actuators.registry`
+(:mod:`~ocp.actuators.ideal`, :mod:`~ocp.actuators.joint`, :mod:`~ocp.actuators.passive`),
+:mod:`~ocp.actuators.registry`
 (:data:`ACTUATOR_TYPES`), :mod:`~ocp.actuators.layout` (:class:`ParamLayout`),
 :mod:`~ocp.actuators.arm` (:class:`ArmActuators`), :mod:`~ocp.actuators.tables` (the defaults and
 their sources), :mod:`~ocp.actuators.validation`. This module only re-exports.
