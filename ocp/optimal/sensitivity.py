@@ -185,14 +185,15 @@ def _warm(nlp):
 
 def _objective_scale(problem: StrikeProblem, quantity: float) -> tuple[str, str, float]:
     """What the objective measures, its unit, and ``dJ/dquantity`` at ``quantity``."""
-    w = problem.weights
+    w, lay = problem.weights, problem.layout
+    W = lay.weights
     if problem.objective in ("cm_speed", "hand_speed", "point_speed"):
-        if problem.direction is None:
-            return "speed_final", "m/s", 2.0 * w[0] * quantity  # J = w0 s^2
-        return "speed_final", "m/s", w[1]                      # J = w1 v (component along direction)
+        if problem.direction is None:                          # J = w s^2
+            return "speed_final", "m/s", 2.0 * w[W.terminal.start + lay.cost_speed_sq] * quantity
+        return "speed_final", "m/s", w[W.terminal.start + lay.cost_dir_speed]  # J = w v (along direction)
     if problem.objective == "min_time":
-        return "horizon", "s", w[2]                            # J = w2 T
-    return "effort", "control^2 s", w[3]                        # J = w3 * integral of |u|^2
+        return "horizon", "s", w[W.time]                       # J = w T
+    return "effort", "control^2 s", w[W.effort]                 # J = w * integral of |u|^2
 
 
 def _active(value, bound) -> np.ndarray:
@@ -326,8 +327,9 @@ def sensitivities(ocp, result: StrikeResult, names=None) -> pd.DataFrame:
     if problem.objective == "min_time":
         quantity, ref = raw.T, result.horizon
     elif problem.objective == "min_effort":
-        quantity = (raw.objective - reg_cost) / problem.weights[3]
-        ref = (result.cost - reg_result) / problem.weights[3]
+        w_effort = problem.weights[problem.layout.weights.effort]
+        quantity = (raw.objective - reg_cost) / w_effort
+        ref = (result.cost - reg_result) / w_effort
     else:
         quantity, ref = speed, result.speed_final
     if abs(quantity - ref) > RESOLVE_RTOL * max(abs(ref), 1e-9):
@@ -351,19 +353,19 @@ def sensitivities(ocp, result: StrikeResult, names=None) -> pd.DataFrame:
     plan = nlp.plan
     dJ_dp = dJ_dP[plan.slices["p"]]
     dJ_dtarget = dJ_dP[plan.slices["target"]]
-    n_chain = 4 * n + 1
+    lay = problem.layout
 
-    # chain: through the lumped vector and through the objective point's distance (target[n + 2])
+    # chain: through the lumped vector and through the objective point's distance (a target entry)
     chain_names, Jc = chain_jacobian(problem.chain)
     key = problem.speed_key
     d_dist = np.zeros(len(chain_names))
     if key == "cm":
-        d_dist = Jc[3 * n - 1]
+        d_dist = Jc[lay.com(n - 1)]
     elif key == "hand":
-        d_dist = Jc[n - 1]
+        d_dist = Jc[lay.length(n - 1)]
     else:
         d_dist[chain_names.index(f"chain.{key}.distance_m")] = 1.0
-    g_chain = dJ_dp[:n_chain] @ Jc + dJ_dtarget[n + 2] * d_dist
+    g_chain = dJ_dp[lay.chain_params] @ Jc + dJ_dtarget[lay.target_distance] * d_dist
     grad = {nm: (g, "parameters") for nm, g in zip(chain_names, g_chain)}
 
     # controls: their bounds
@@ -378,7 +380,7 @@ def sensitivities(ocp, result: StrikeResult, names=None) -> pd.DataFrame:
         act = problem.actuators
         pa = act.default_params()
         vals = act.unpack(pa)
-        dJ_dpa = dJ_dp[n_chain:]
+        dJ_dpa = dJ_dp[lay.actuator_params]
         for k, nm in enumerate(act.param_names):
             grad[f"actuators.{nm}"] = (float(dJ_dpa[k]), "parameters")
         # control bounds that are parameters (an ideal torque's (-tau_max_neg, tau_max_pos)):
@@ -408,7 +410,7 @@ def sensitivities(ocp, result: StrikeResult, names=None) -> pd.DataFrame:
     # final speed: the lower bound of a terminal constraint row
     if problem.final_speed is not None:
         fs = problem.final_speed
-        row = 2 * n + 2 if problem.direction is None else 2 * n + 3
+        row = lay.term_speed_sq if problem.direction is None else lay.term_dir_speed
         g_val, dlb = (speed ** 2, 2.0 * fs) if problem.direction is None else (speed, 1.0)
         bound = fs ** 2 if problem.direction is None else fs
         lam = raw.lam_g[nlp.g_layout.slices["terminal"]][list(nlp.terminal_rows).index(row)]
