@@ -411,7 +411,7 @@ def test_an_unreachable_scheduler_is_one_bounded_error(tmp_path, monkeypatch):
     (it was Dask's OSError, a traceback in `ocp sweep`), after at most that timeout."""
     import socket
 
-    import ocp.sweep as sweep_mod
+    import ocp.sweep.executors as sweep_mod  # the module that reads the timeout
 
     pytest.importorskip("distributed")
     with socket.socket() as s:  # a port nothing listens on

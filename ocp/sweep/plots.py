@@ -1,0 +1,108 @@
+"""Plots of a sweep: the optimum and the whip share against the swept parameters (PNG)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ocp.optimal.parameters import parameter_unit
+from ocp.sweep.spec import Sweep
+
+_QUANTITIES = (("speed_final", "optimal speed (m/s)", "speed",
+                "optimal speed (objective's final speed)"),
+               ("whip_share", "whip share (1)", "whip_share",
+                "whip share: energy through the distal joint / distal segment's gain"))
+
+
+def _label(name: str) -> str:
+    unit = parameter_unit(name)
+    return f"{name} ({'dimensionless' if unit == '1' else unit})"
+
+
+def plot_sweep(table: pd.DataFrame, sweep: Sweep, out) -> list[Path]:
+    """The optimum and the whip share against the swept parameters, as PNG files in ``out``.
+
+    One swept parameter (or explicit points): line plots against the first parameter
+    (``speed.png``, ``whip_share.png``). Two axes: heat maps (``speed.png``,
+    ``whip_share.png``) and line plots with one line per value of the second axis
+    (``speed_lines.png``, ``whip_share_lines.png``). More axes: line plots against the
+    first axis, one line per combination of the others. Points not verified are drawn as
+    open markers (line plots) or hatched cells (heat maps).
+
+    Returns
+    -------
+    list of Path
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    out = Path(out)
+    files = []
+    names = list(sweep.names)
+    ok = table["success"].astype(bool).to_numpy()
+
+    def save(fig, name):
+        FigureCanvasAgg(fig)
+        fig.tight_layout()
+        path = out / name
+        fig.savefig(path, dpi=110)
+        files.append(path)
+
+    def lines(ax, col, ylabel):
+        x = names[0]
+        others = names[1:]
+        groups = [((), table)] if not others else list(table.groupby(others, sort=True))
+        for key, g in groups:
+            g = g.sort_values(x)
+            lab = ", ".join(f"{n} = {v:g}" for n, v in zip(others, np.atleast_1d(key))) or None
+            line, = ax.plot(g[x], g[col], "-", lw=1.2, label=lab)
+            good = g["success"].astype(bool)
+            ax.plot(g[x][good], g[col][good], "o", ms=4, color=line.get_color())
+            ax.plot(g[x][~good], g[col][~good], "o", ms=5, mfc="none", color=line.get_color())
+        ax.set_xlabel(_label(x))
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        if others and len(groups) <= 12:
+            ax.legend(fontsize=7)
+
+    for col, ylabel, stem, title in _QUANTITIES:
+        if sweep.shape is not None and len(sweep.shape) == 2:
+            fig = Figure(figsize=(6.4, 4.8))
+            ax = fig.add_subplot()
+            a, b = names
+            xs, ys = np.asarray(sweep.axes[a]), np.asarray(sweep.axes[b])
+            Z = table[col].to_numpy(float).reshape(sweep.shape)  # C order: axis 0 = a
+            ia, ib = np.argsort(xs), np.argsort(ys)
+            Z = Z[np.ix_(ia, ib)]
+            mesh = ax.pcolormesh(_edges(ys[ib]), _edges(xs[ia]), Z, shading="flat", cmap="viridis")
+            bad = ~ok.reshape(sweep.shape)[np.ix_(ia, ib)]
+            for (r, c) in zip(*np.nonzero(bad)):
+                ax.text(ys[ib][c], xs[ia][r], "x", ha="center", va="center", color="w")
+            fig.colorbar(mesh, ax=ax, label=ylabel)
+            ax.set_xlabel(_label(b))
+            ax.set_ylabel(_label(a))
+            ax.set_title(f"{title}\n(x: not verified)", fontsize=9)
+            save(fig, f"{stem}.png")
+            fig = Figure(figsize=(6.4, 4.2))
+            ax = fig.add_subplot()
+            lines(ax, col, ylabel)
+            ax.set_title(title, fontsize=9)
+            save(fig, f"{stem}_lines.png")
+        else:
+            fig = Figure(figsize=(6.4, 4.2))
+            ax = fig.add_subplot()
+            lines(ax, col, ylabel)
+            ax.set_title(f"{title} (open markers: not verified)", fontsize=9)
+            save(fig, f"{stem}.png")
+    return files
+
+
+def _edges(centres: np.ndarray) -> np.ndarray:
+    """Cell edges around sorted centres (midpoints; half a step beyond the ends)."""
+    c = np.asarray(centres, float)
+    if c.size == 1:
+        return np.array([c[0] - 0.5, c[0] + 0.5])
+    mid = 0.5 * (c[1:] + c[:-1])
+    return np.concatenate([[2 * c[0] - mid[0]], mid, [2 * c[-1] - mid[-1]]])

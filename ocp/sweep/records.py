@@ -1,0 +1,140 @@
+"""A sweep's output directory: atomic files, per-point records, and whose records they are.
+
+Each point's record (``points/point_<i>.json``) is written atomically as soon as the point
+is solved, after its trajectory (``trajectories/point_<i>.csv``); a record carries the
+sweep's fingerprint, so a directory of another sweep (or another version of the package)
+is refused, and a sweep stopped at any moment resumes with only the missing points.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import threading
+from pathlib import Path
+
+from ocp.io import check_writable, to_json_safe, versions
+from ocp.sweep.spec import Sweep
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (a temporary sibling, fsync, rename)."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}-{threading.get_ident()}.tmp")
+    with open(tmp, "w") as fh:
+        fh.write(text)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def _stem(i: int, P: int) -> str:
+    return f"point_{i:0{max(4, len(str(P - 1)))}d}"
+
+
+def _read_record(path: Path, fingerprint: str) -> dict | None:
+    try:
+        rec = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    return rec if isinstance(rec, dict) and rec.get("fingerprint") == fingerprint else None
+
+
+def _prepare_out(sweep: Sweep, out) -> Path:
+    out = check_writable(out)
+    fp = sweep.fingerprint()
+    meta = out / "sweep.json"
+    if out.exists():
+        if meta.exists():
+            try:
+                there = json.loads(meta.read_text())
+            except ValueError:
+                there = {}
+            there = there if isinstance(there, dict) else {}
+            old = there.get("fingerprint")
+            if old != fp:
+                raise ValueError(f"out: {out} holds another sweep ({_differences(sweep, there)}); "
+                                 "choose another directory, or remove it to start this sweep there")
+        elif any(p for p in out.iterdir() if not p.name.startswith(".")):
+            raise ValueError(f"out: {out} exists and is not a sweep directory (no sweep.json); "
+                             "choose a new or empty directory")
+    for sub in ("", "points", "trajectories"):
+        (out / sub).mkdir(parents=True, exist_ok=True)
+    for d in (out / "points", out / "trajectories"):  # leftovers of a killed run
+        for p in d.glob(".*.tmp"):
+            p.unlink(missing_ok=True)
+    return out
+
+
+def _differences(sweep: Sweep, there: dict, most: int = 4) -> str:
+    """What makes the sweep recorded in a ``sweep.json`` (``there``) another sweep, in words."""
+    from ocp import __version__
+
+    mine = json.loads(json.dumps(to_json_safe(sweep.to_dict())))
+    theirs = there.get("sweep")
+    if not isinstance(theirs, dict):
+        return "its sweep.json is not readable"
+    found = []
+
+    def walk(a, b, path):
+        if isinstance(a, dict) and isinstance(b, dict):
+            for k in list(dict.fromkeys([*b, *a])):
+                walk(a.get(k), b.get(k), f"{path}.{k}" if path else str(k))
+        elif a != b:
+            found.append((path, a, b))
+
+    walk(mine, theirs, "")
+    skip = {"continuation_order", "chunks"}  # follow from axes, points and chunk_size
+    found = [f for f in found if f[0] not in skip]
+
+    def short(v):
+        text = json.dumps(v)
+        return text if len(text) <= 40 else text[:37] + "..."
+
+    words = [f"{path} = {short(b)} there, {short(a)} in this sweep" for path, a, b in found[:most]]
+    if len(found) > most:
+        words.append(f"and {len(found) - most} more differences")
+    if there.get("ocp_version") != __version__:
+        words.append(f"written by ocp {there.get('ocp_version')}, this is ocp {__version__}")
+    return "; ".join(words) or f"settings fingerprint {there.get('fingerprint')}, this sweep's " \
+                                f"{sweep.fingerprint()}"
+
+
+def _load_records(sweep: Sweep, out: Path, stems: dict) -> dict[int, dict]:
+    fp = sweep.fingerprint()
+    recs = {}
+    for i, stem in stems.items():
+        rec = _read_record(out / "points" / f"{stem}.json", fp)
+        if rec is not None:
+            recs[i] = rec
+    return recs
+
+
+
+def _new_records(out: Path, stems: dict, have: dict, fp: str) -> list[dict]:
+    """Records a worker wrote since the last look (progress of the local executors)."""
+    names = {f"{s}.json": i for i, s in stems.items() if i not in have}
+    found = []
+    try:
+        listing = os.listdir(out / "points")
+    except OSError:
+        return found
+    for nm in sorted(listing):
+        if nm in names:
+            rec = _read_record(out / "points" / nm, fp)
+            if rec is not None:
+                found.append(rec)
+    return found
+
+
+
+def _versions() -> dict:
+    v = versions()
+    from importlib import metadata
+
+    for pkg in ("dask", "distributed"):
+        try:
+            v[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            pass
+    return v
+

@@ -1,0 +1,185 @@
+"""Running a sweep: :func:`run_sweep` solves the missing points and writes the results.
+
+It checks the arguments and the output directory, writes ``sweep.json``, loads the records
+already there, hands the chunks still to compute to an executor (:mod:`ocp.sweep.executors`,
+or this process for ``"serial"``), then writes the table (``sweep.csv``), the plots and the
+run's timing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from ocp.io import to_json_safe
+from ocp.optimal.strike import VerifyOptions
+from ocp.sweep.executors import EXECUTORS, _run_dask, _run_local
+from ocp.sweep.plots import plot_sweep
+from ocp.sweep.points import _solve_chunk
+from ocp.sweep.records import _atomic_write, _load_records, _prepare_out, _stem, _versions
+from ocp.sweep.spec import Sweep, _integer
+from ocp.sweep.table import _table
+
+
+class _Log:
+    """One line per point on stderr (silent when disabled)."""
+
+    def __init__(self, sweep: Sweep, enabled: bool):
+        self.sweep, self.enabled, self.t0, self.k = sweep, enabled, time.perf_counter(), 0
+
+    def say(self, text: str):
+        if self.enabled:
+            sys.stderr.write(f"sweep: {text}\n")
+            sys.stderr.flush()
+
+    def point(self, rec: dict, total: int):
+        self.k += 1
+        if not self.enabled:
+            return
+        r = rec["row"]
+        speed = r["speed_final"]
+        sp = "nan" if speed is None else f"{speed:.3f}"
+        sys.stderr.write(f"  [{self.k}/{total}] point {rec['point']:>3} "
+                         f"{self.sweep._describe(self.sweep.values[rec['point']])}: {sp} m/s "
+                         f"{r['status']} ({r['chosen_start_kind'] or 'no start'}, "
+                         f"{r['starts']} starts)  {time.perf_counter() - self.t0:6.1f} s\n")
+        sys.stderr.flush()
+
+
+
+def _tasks(sweep: Sweep, out: Path | None, records: dict, stems: dict) -> list[dict]:
+    settings = dict(n_starts=sweep.n_starts, n_screen=sweep.n_screen, seed=sweep.seed,
+                    n_verify=sweep.n_verify, continued_starts=sweep.continued_starts,
+                    continued_screen=sweep.continued_screen,
+                    verify=dataclasses.asdict(sweep.verify or VerifyOptions()))
+    tasks = []
+    for c, chunk in enumerate(sweep.chunks):
+        if all(i in records for i in chunk):
+            continue
+        tasks.append(dict(
+            chunk=c, config=sweep.ocp_config(), settings=settings, fingerprint=sweep.fingerprint(),
+            sensitivities=sweep.sensitivities, out=None if out is None else str(out),
+            stems={i: stems[i] for i in chunk},
+            known={i: records[i] for i in chunk if i in records},
+            points=[(i, sweep.point(i), sweep.problems[i], sweep.warm_from[i]) for i in chunk]))
+    return tasks
+
+
+
+def run_sweep(sweep: Sweep, out, executor: str = "local", workers: int | None = None,
+              scheduler: str | None = None, progress: bool = True, plots: bool = True) -> pd.DataFrame:
+    """Solve every point of ``sweep``; write the table, records, trajectories and plots.
+
+    Parameters
+    ----------
+    sweep : Sweep
+    out : str or Path
+        Output directory (created; a directory holding this sweep's records is resumed:
+        only the missing points are computed). Checked writable before any computing.
+    executor : {"local", "dask", "serial"}
+        Worker processes on this machine (default), a Dask ``distributed`` cluster, or
+        this process alone.
+    workers : int, optional
+        Worker processes of ``"local"`` or of the Dask ``LocalCluster`` (default the
+        machine's cores; never more than there are chunks to compute for ``"local"``).
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``tcp://host:8786``); needs
+        ``executor="dask"``. Workers that do not share ``out``'s file system return their
+        records, written here as each chunk finishes.
+    progress : bool
+        One line per solved point on stderr.
+    plots : bool
+        Write the PNG plots (speed and whip share against the parameters).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The table of ``sweep.csv``, one row per point in point order; ``attrs`` holds
+        ``computed`` and ``resumed`` (points solved by this call and found on disk).
+
+    Raises
+    ------
+    ValueError
+        Bad arguments, or ``out`` holding another sweep or other files.
+    ocp.io.StudyError
+        ``out`` cannot be written; or, with ``scheduler``, the scheduler does not answer
+        within :data:`~ocp.sweep.executors.DASK_CONNECT_TIMEOUT_S` s, has no worker, or none of its workers
+        imports this version of ``ocp``.
+    RuntimeError
+        Dask only: every worker left and none came back within
+        :data:`~ocp.sweep.executors.DASK_NO_WORKER_TIMEOUT_S` s (the completed points are kept).
+    KeyboardInterrupt
+        On Ctrl-C, after stopping the workers; the completed points are kept.
+    """
+    if not isinstance(sweep, Sweep):
+        raise TypeError(f"sweep: expected an ocp.sweep.Sweep, got {type(sweep).__name__}")
+    if executor not in EXECUTORS:
+        raise ValueError(f"executor must be one of {EXECUTORS}, got {executor!r}")
+    if workers is not None:
+        workers = _integer(workers, "workers", 1)
+    if scheduler is not None:
+        if executor != "dask":
+            raise ValueError(f"scheduler: an existing Dask scheduler needs executor='dask', "
+                             f"got executor={executor!r}")
+        if not isinstance(scheduler, str) or not scheduler:
+            raise ValueError(f"scheduler: expected an address such as 'tcp://host:8786', got "
+                             f"{scheduler!r}")
+        if workers is not None:
+            raise ValueError("workers: an existing Dask cluster has its own workers; give "
+                             "scheduler or workers, not both")
+    out = _prepare_out(sweep, out)
+    fp = sweep.fingerprint()
+    P = len(sweep)
+    stems = {i: _stem(i, P) for i in range(P)}
+    from ocp import __version__
+
+    meta = {"fingerprint": fp, "sweep": sweep.to_dict(), "versions": _versions(),
+            "ocp_version": __version__, "points": P}
+    _atomic_write(out / "sweep.json", json.dumps(to_json_safe(meta), indent=2, allow_nan=False) + "\n")
+    records = _load_records(sweep, out, stems)
+    resumed = len(records)
+    log = _Log(sweep, progress)
+    tasks = _tasks(sweep, out, records, stems)
+    n_workers = workers or os.cpu_count() or 1
+    todo = P - resumed
+    log.say(f"{P} points in {len(sweep.chunks)} chunks" + (f"; {resumed} found in {out}, "
+            f"{todo} to compute" if resumed else "") + (f"; {executor} executor" if todo else ""))
+    t0 = time.perf_counter()
+    if tasks:
+        if executor == "serial":
+            def on_point(rec):
+                records[rec["point"]] = rec
+                log.point(rec, todo)
+
+            for t in tasks:
+                _solve_chunk(t, on_point)
+        elif executor == "local":
+            _run_local(tasks, n_workers, out, stems, records, log, todo, fp)
+        else:
+            _run_dask(tasks, n_workers, scheduler, out, stems, records, log, todo, fp)
+    wall = time.perf_counter() - t0
+    records.update(_load_records(sweep, out, stems))  # anything written by a retried task
+    missing = [i for i in range(P) if i not in records]
+    if missing:
+        raise RuntimeError(f"points {missing} have no record after the run; run the sweep again")
+    table = _table(sweep, records)
+    _atomic_write(out / "sweep.csv", table.to_csv(index=False))
+    if plots:
+        plot_sweep(table, sweep, out)
+    meta["run"] = {"executor": executor, "workers": None if executor == "serial" else
+                   (n_workers if scheduler is None else "cluster"), "scheduler": scheduler,
+                   "computed": P - resumed, "resumed": resumed, "wall_time_s": wall,
+                   "point_wall_time_s": {str(i): records[i]["timing"]["wall_s"] for i in range(P)}}
+    _atomic_write(out / "sweep.json", json.dumps(to_json_safe(meta), indent=2, allow_nan=False) + "\n")
+    verified = int(table["success"].sum())
+    log.say(f"{verified}/{P} points verified; {P - resumed} computed in {wall:.1f} s -> "
+            f"{out / 'sweep.csv'}")
+    table.attrs.update(computed=P - resumed, resumed=resumed, wall_time_s=wall)
+    return table
+
