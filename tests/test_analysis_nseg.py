@@ -22,7 +22,6 @@ import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 from reference import chain_bias, chain_energy, chain_mass_matrix, chain_points  # noqa: E402
 
-from ocp.figures import plotting  # noqa: E402
 from ocp.analysis import (  # noqa: E402
     deceleration_causes,
     energy_budget,
@@ -30,6 +29,7 @@ from ocp.analysis import (  # noqa: E402
     induced_accelerations,
     strike_metrics,
 )
+from ocp.figures import plotting  # noqa: E402
 from ocp.model import Chain, Segment, de_leva_arm, paper_arm  # noqa: E402
 from ocp.model.dynamics import dynamics_for  # noqa: E402
 from ocp.simulate.forward import simulate  # noqa: E402
