@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ocp.actuators import ArmActuators, IdealTorque
+from ocp.actuators import ArmActuators
 from ocp.analysis.interaction import deceleration_causes
 from ocp.analysis.metrics import strike_metrics
 
@@ -31,7 +31,7 @@ def agonist_index(act: ArmActuators) -> list[int]:
     idx, k = [], 0
     for j in act.joints:
         idx.append(k)
-        k += 1 if isinstance(j, IdealTorque) else 2
+        k += len(j.controls())  # the agonist is each joint's first control
     return idx
 
 
