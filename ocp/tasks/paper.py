@@ -4,7 +4,9 @@ The paper (see docs/references.md) integrates its two-segment arm (Table 1) from
 rest with a constant 30 N m moment on the proximal segment and the elbow free.
 :func:`run_case` simulates one reading of its initial angle and returns the
 runs and the numbers that check each of its claims (``key``); the study
-``studies/paper_forward.py`` writes them out.
+``studies/paper_forward.py`` writes them out. :func:`reference_strike` is the paper's
+free strike as the optimisation studies use it: the reference every optimised strike is
+compared with, evaluated at its first straight-arm instant T*.
 """
 
 from __future__ import annotations
@@ -14,14 +16,46 @@ import numpy as np
 from ocp.analysis import amplitude_trend, induced_accelerations, local_maxima, states_at
 from ocp.model import paper_arm
 from ocp.simulate.forward import simulate
+from ocp.tasks.reference import Reference
+from ocp.tasks.reference import reference_strike as _reference_strike
 
-__all__ = ["READINGS", "TAU", "EVENTS", "RTOL", "ATOL", "run_case"]
+__all__ = ["READINGS", "TAU", "EVENTS", "RTOL", "ATOL", "FREE_TORQUE", "run_case",
+           "reference_strike"]
 
 #: Readings of the paper's initial proximal angle (printed garbled), rad.
 READINGS = {"pi/4": np.pi / 4, "-pi/4": -np.pi / 4}
 TAU = [30.0, 0.0]  # the paper's moments (tau_1, tau_2), "segment" convention
 EVENTS = ("straight", "joint_extremum", "q1_dot_peak", "q2_dot_peak", "cm_speed_peak")
 RTOL = ATOL = 1e-10
+#: Joint torques (tau_s, tau_e) of the free strike, N m: 30 N m at the shoulder, a free elbow
+#: (the same strike as the paper's segment moments TAU).
+FREE_TORQUE = (30.0, 0.0)
+
+
+def reference_strike(chain=None) -> Reference:
+    """The paper's free strike up to T*, its first straight-arm instant.
+
+    :data:`FREE_TORQUE` on the paper's arm from :data:`ocp.tasks.scenarios.PAPER_X0`, at
+    rest; the straight-arm event located on ``[0, 1]`` s (1001 points), the strike
+    re-simulated on ``[0, T*]`` (1001 points). The reference of the free-versus-optimal
+    scenarios (``examples/free_vs_optimal.toml`` builds the same one from its
+    ``[reference]`` table) and of the paper's-arm sweeps.
+
+    Parameters
+    ----------
+    chain : ocp.model.Chain, optional
+        Default :func:`ocp.model.paper_arm`.
+
+    Returns
+    -------
+    ocp.tasks.reference.Reference
+        ``t_ref`` is T* (s), ``sim`` the strike on ``[0, T*]``, ``probe`` the 1 s run,
+        ``hand`` the hand's position at T* (m); named ``"free"``.
+    """
+    from ocp.tasks.scenarios import PAPER_X0
+
+    return _reference_strike(paper_arm() if chain is None else chain, FREE_TORQUE, PAPER_X0[:2],
+                             event="straight", search_s=1.0, n_points=1001, name="free")
 
 
 def run_case(alpha0: float, duration: float = 1.0, long_duration: float = 4.0,
