@@ -33,17 +33,10 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")  # headless: the study writes PNG files
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np
 import pandas as pd
 
-from ocp.analysis import (
-    deceleration_causes,
-    energy_budget,
-    energy_flow,
-    induced_accelerations,
-    strike_metrics,
-)
+from ocp.analysis import deceleration_causes, energy_budget, induced_accelerations, strike_metrics
 from ocp.figures.plotting import (
     interaction_figure,
     overlay_histories,
@@ -53,81 +46,31 @@ from ocp.figures.plotting import (
 )
 from ocp.io import atomic_output_dir, check_writable, default_output, run_study, versions, write_json
 from ocp.model import paper_arm
-from ocp.model.dynamics import dynamics_for
-from ocp.optimal.continuation import solve_family
-from ocp.optimal.search import WorkerPool, multistart, seed_sequence
 from ocp.optimal.strike import StrikeOCP, VerifyOptions
-from ocp.simulate.forward import simulate
+from ocp.run.common import save_figure, write_strike_files
+from ocp.run.strikes import Alone, solve_strikes
+from ocp.tasks.paper import reference_strike
+from ocp.tasks.reference import reference_row
 from ocp.tasks.scenarios import (
     ELBOW_LEVELS,
     PAPER_X0,
+    RATE_LIMIT,
     ROM_RANGE,
-    Scenario,
     canonical_scenarios,
+    contact_problem,
     continuation_plan,
+    scenario_row,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
-RATE_LIMIT = 400.0  # rad/s: never binding at the verified optima (checked per row)
 
 DEFAULTS = {"full": dict(N=50, starts=32, screen=400, down_pass=True, n_verify=4, max_N=400),
             "quick": dict(N=30, starts=3, screen=20, down_pass=False, n_verify=1, max_N=60)}
 
 
-def free_strike(chain, quick: bool):
-    """The paper's free strike up to T*, and T* itself."""
-    probe = simulate(chain, np.linspace(0, 1, 1001), [30.0, 0.0], PAPER_X0[:2],
-                     events=("straight",))
-    t_star = probe.first("straight")
-    sim = simulate(chain, np.linspace(0, t_star, 1001), [30.0, 0.0], PAPER_X0[:2], events=())
-    return t_star, sim, probe
-
-
 def level_order():
     """Optimised scenario names in continuation order (ROM first, elbow limits increasing)."""
     return continuation_plan()[0]
-
-
-def solve_contact(ocp, chain, free_probe, t_star, cfg, seed, verify, log, pool=None):
-    """Free-final-time contact strike: hand at the free strike's hand point at T*,
-    arm straight, maximal hand speed, |tau_s| <= 30, |tau_e| <= 15, with ROM."""
-    n = chain.n
-    xs = free_probe.state_at(t_star)
-    target = dynamics_for(chain).kinematics(xs[None, :n], xs[None, n:])["hand"][0]
-    sc = next(s for s in canonical_scenarios() if s.kind == "contact")
-    bounds = (0.5 * t_star, 1.5 * t_star)
-    problem = sc.problem(chain, bounds, straight=True, hand_target=tuple(target),
-                         rate_limit=RATE_LIMIT)
-    r = multistart(ocp, problem, n_starts=max(cfg["starts"] // 4, 2), seed=seed,
-                   n_verify=cfg["n_verify"], verify=verify, progress=True, label=sc.name, pool=pool)
-    log(f"  {sc.name:<22} hand {r.hand_speed_final:7.3f} m/s at t_f = {r.horizon:.4f} s "
-        f"(bounds {bounds[0]:.3f}-{bounds[1]:.3f} s), {r.status}")
-    return sc, r, target, bounds
-
-
-def _row(sc: Scenario, r, free_speed, t_star, kind):
-    if kind == "free":
-        return dict(scenario=sc.name, kind="free", objective="none (forward simulation)",
-                    tau_s_max=sc.tau_s_max, tau_e_max=0.0, rom=False, horizon_s=t_star,
-                    cm_speed_final=free_speed, cm_speed_resim=free_speed,
-                    hand_speed_final=float(r.hand_speed[-1]), gain_vs_free_pct=0.0,
-                    resim_rel_error=0.0, state_rel_dev=0.0, mesh_intervals=0, degree=0,
-                    iterations=0, solve_time_s=0.0, starts=0, starts_converged=0,
-                    starts_rejected=0, starts_moved_by_refinement=0, distinct_optima=0,
-                    first_start_cm_speed=np.nan,
-                    first_start_shortfall_pct=np.nan, rate_limit_active=False,
-                    status="simulated (CVODES)", success=True, solver_status="", message="")
-    row = r.to_row()
-    first = row.pop("first_start_speed")
-    speed = r.cm_speed_final
-    return dict(
-        scenario=sc.name, kind=kind, **{k: row.pop(k) for k in ("objective", "tau_s_max", "tau_e_max",
-                                                               "rom", "horizon_s", "cm_speed_final",
-                                                               "cm_speed_resim", "hand_speed_final")},
-        gain_vs_free_pct=100 * (speed / free_speed - 1),
-        first_start_cm_speed=first if kind == "optimal" else np.nan,
-        first_start_shortfall_pct=100 * (1 - first / speed) if kind == "optimal" else np.nan,
-        **row)
 
 
 def write_report(path, table, metrics, decel, best_name, contact, t_star, cfg, quick, budgets):
@@ -327,78 +270,65 @@ def main(argv=None) -> int:
 
     chain = paper_arm()
     log(f"free_vs_optimal: {'quick' if args.quick else 'full'} run, {cfg} -> {out}")
-    t_star, free_sim, probe = free_strike(chain, args.quick)
+    ref = reference_strike(chain)  # the free strike up to T*
+    t_star, free_sim = ref.t_ref, ref.sim
     free_speed = float(free_sim.cm_speed[-1])
     log(f"  free strike: T* = {t_star:.6f} s, CM speed {free_speed:.3f} m/s")
-    scenarios = {s.name: s for s in canonical_scenarios()}
     order, warm_from, down_from = continuation_plan()
+    scenarios = {s.name: s for s in canonical_scenarios()}
     problems = {n: scenarios[n].problem(chain, t_star, rate_limit=RATE_LIMIT) for n in order}
+    contact = None if args.no_contact else next(s for s in canonical_scenarios() if s.kind == "contact")
+    alone = []
+    if contact is not None:  # a quarter of the family's starts, no screening
+        problems[contact.name] = contact_problem(chain, ref, RATE_LIMIT)
+        alone.append(Alone(contact.name, max(cfg["starts"] // 4, 2), 0, cfg["n_verify"]))
     verify = VerifyOptions(max_N=cfg["max_N"])
     ocp = StrikeOCP(N=cfg["N"])
     workers = args.workers or os.cpu_count() or 1
     cfg["workers"] = workers
-    root = seed_sequence(args.seed)
-    pool = WorkerPool(ocp, workers) if workers > 1 else None
-    try:
-        best = solve_family(ocp, problems, order, warm_from,
-                            down_from if cfg["down_pass"] else None, seed=seed_sequence(root, 0),
-                            n_starts=cfg["starts"], n_screen=cfg["screen"], n_verify=cfg["n_verify"],
-                            verify=verify, pool=pool, progress=True, log=log)
-        contact = None if args.no_contact else solve_contact(ocp, chain, probe, t_star, cfg,
-                                                             seed_sequence(root, 1), verify, log, pool)
-    except BaseException:  # Ctrl-C, SIGTERM, errors: stop the workers at once
-        if pool is not None:
-            pool.terminate()
-        raise
-    if pool is not None:
-        pool.close()
+    results, _ = solve_strikes(ocp, problems, order, warm_from, down_from if cfg["down_pass"] else None,
+                               alone, seed=args.seed, n_starts=cfg["starts"], n_screen=cfg["screen"],
+                               n_verify=cfg["n_verify"], verify=verify, workers=workers, log=log)
 
-    rows = [_row(scenarios["free"], free_sim, free_speed, t_star, "free")]
+    rows = [scenario_row("free", "free", reference_row(ref), free_speed)]
     trajs = {"free": free_sim}
     for sc in canonical_scenarios(contact=False):  # the table in the brief's order
         if sc.kind == "optimal":
-            rows.append(_row(sc, best[sc.name], free_speed, t_star, "optimal"))
-            trajs[sc.name] = best[sc.name].resim
+            rows.append(scenario_row(sc.name, "optimal", results[sc.name].to_row(), free_speed))
+            trajs[sc.name] = results[sc.name].resim
     if contact is not None:
-        rows.append(_row(contact[0], contact[1], free_speed, t_star, "contact"))
+        rc = results[contact.name]
+        rows.append(scenario_row(contact.name, "contact", rc.to_row(), free_speed))
+        contact = (contact, rc, ref.hand, problems[contact.name].horizon)
     table = pd.DataFrame(rows)
     metrics = {n: strike_metrics(tr) for n, tr in trajs.items()}
-    best_name = max(level_order(), key=lambda n: best[n].cm_speed_final if n.endswith("_rom") else -1)
+    best_name = max(level_order(), key=lambda n: results[n].cm_speed_final if n.endswith("_rom") else -1)
     decel = {n: deceleration_causes(trajs[n]) for n in ("free", "opt_free_elbow_rom", best_name)}
     budgets = {n: energy_budget(tr) for n, tr in trajs.items()}
     for col in ("t_peak_alpha_dot", "t_peak_beta_dot", "t_shoulder_reversal", "tau_s_min"):
         table[col] = [metrics.get(n, {}).get(col, np.nan) for n in table["scenario"]]
 
     with atomic_output_dir(out) as tmp:
-        for sub in ("trajectories", "interaction", "starts", "energy"):
-            (tmp / sub).mkdir()
         table.to_csv(tmp / "scenarios.csv", index=False)
-        all_trajs = dict(trajs)
-        if contact is not None:
-            all_trajs[contact[0].name] = contact[1].resim
-        for name, tr in all_trajs.items():
-            tr.to_dataframe().to_csv(tmp / "trajectories" / f"{name}.csv", index=False)
-            induced_accelerations(tr).to_csv(tmp / "interaction" / f"{name}.csv", index=False)
-            energy_flow(tr).to_csv(tmp / "energy" / f"{name}.csv", index=False)
-        results = dict(best, **({contact[0].name: contact[1]} if contact is not None else {}))
-        for name, r in results.items():
-            r.starts.to_csv(tmp / "starts" / f"{name}.csv", index=False)
+        all_trajs = dict(trajs, **({contact[0].name: contact[1].resim} if contact is not None else {}))
+        write_strike_files(tmp, all_trajs, results)
         dpi = 70 if args.quick else 110
+        no_rom = ["free"] + [x for x in level_order() if not x.endswith("_rom")]
+        rom = ["free"] + [x for x in level_order() if x.endswith("_rom")]
+        fixed = table["kind"] != "contact"
         figs = {
             "histories.png": overlay_histories(
-                {n: trajs[n] for n in ["free"] + [x for x in level_order() if not x.endswith("_rom")]},
-                "free", "Optimised strikes without ROM overlaid on the free strike"),
+                {n: trajs[n] for n in no_rom}, "free",
+                "Optimised strikes without ROM overlaid on the free strike"),
             "histories_rom.png": overlay_histories(
-                {n: trajs[n] for n in ["free"] + [x for x in level_order() if x.endswith("_rom")]},
-                "free", "Optimised strikes within the elbow's range of motion, and the free strike"),
-            "torques.png": torque_histories(
-                {n: trajs[n] for n in ["free"] + [x for x in level_order() if x.endswith("_rom")]},
-                "free", "Joint torques of the ROM-constrained optima"),
+                {n: trajs[n] for n in rom}, "free",
+                "Optimised strikes within the elbow's range of motion, and the free strike"),
+            "torques.png": torque_histories({n: trajs[n] for n in rom}, "free",
+                                            "Joint torques of the ROM-constrained optima"),
             "sticks.png": stick_figures_side_by_side(
                 {n: trajs[n] for n in ["free", "opt_free_elbow_rom", "opt_elbow_15_rom",
                                        "opt_elbow_30_rom", "opt_free_elbow", "opt_elbow_30"]}),
-            "speed_bars.png": speed_bars(list(table["scenario"][table["kind"] != "contact"]),
-                                         list(table["cm_speed_final"][table["kind"] != "contact"]),
+            "speed_bars.png": speed_bars(list(table["scenario"][fixed]), list(table["cm_speed_final"][fixed]),
                                          free_speed, f"Distal CM speed at T* = {t_star:.3f} s"),
             "interaction.png": interaction_figure(
                 {"free strike": induced_accelerations(trajs["free"]),
@@ -406,8 +336,7 @@ def main(argv=None) -> int:
                 "Induced accelerations of upper arm (alpha) and forearm (beta)"),
         }
         for fname, fig in figs.items():
-            fig.savefig(tmp / fname, dpi=dpi)
-            plt.close(fig)
+            save_figure(fig, tmp / fname, dpi)
         write_report(tmp / "report.md", table, metrics, decel, best_name, contact, t_star, cfg,
                      args.quick, budgets)
         write_json(tmp / "summary.json", {

@@ -26,15 +26,15 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")  # headless: the study writes PNG files
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np
+import numpy as np  # noqa: E402
 
-from ocp.figures.plotting import joint_angle_long, paper_fig3, stick_figure
-from ocp.io import atomic_output_dir, check_writable, default_output, run_study, versions, write_json
-from ocp.model.dynamics import dynamics_for
-from ocp.tasks.paper import READINGS, RTOL, TAU, run_case
+from ocp.io import atomic_output_dir, check_writable, default_output, run_study, versions, write_json  # noqa: E402
+from ocp.run.forward import save_forward_figures, straight_pose, write_forward_files  # noqa: E402
+from ocp.tasks.paper import READINGS, RTOL, TAU, run_case  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
 def _fmt_extrema(ex, k=8):
     rows = [f"| {i + 1} | {r.t:.4f} | {r.joint_angle_deg:.2f} | {abs(r.joint_angle_deg - 180):.2f} |"
             for i, r in enumerate(ex.head(k).itertuples())]
@@ -226,24 +226,15 @@ def main(argv=None) -> int:
     sim, key = main_case["sim"], main_case["key"]
 
     with atomic_output_dir(out) as tmp:
-        sim.to_dataframe().to_csv(tmp / "trajectory.csv", index=False)
-        main_case["long"].to_dataframe().to_csv(tmp / "long_run.csv", index=False)
-        main_case["extrema"].to_csv(tmp / "joint_angle_extrema.csv", index=False)
+        write_forward_files(tmp, sim, main_case["long"], main_case["extrema"])
         t_star = key["t_first_straight"]
-        n = sim.chain.n
-        xs = sim.state_at(t_star)
-        joints_star = dynamics_for(sim.chain).kinematics(xs[None, :n], xs[None, n:])["joints"][0]
-        fig = stick_figure(sim, key["first_stroke_end"], (t_star, joints_star))
-        fig.savefig(tmp / "fig2_stick.png", dpi=dpi)
-        plt.close(fig)
-        fig = paper_fig3(sim, sim.events["straight"], f" (alpha0 = {args.initial_angle})")
-        fig.savefig(tmp / "fig3_panels.png", dpi=dpi)
-        plt.close(fig)
-        fig = joint_angle_long(main_case["long"], main_case["extrema"],
-                               f"Fig. 4: joint angle over {long_duration:g} s, "
-                               f"{len(main_case['extrema'])} extrema")
-        fig.savefig(tmp / "fig4_joint_angle.png", dpi=dpi)
-        plt.close(fig)
+        save_forward_figures(
+            tmp, sim, main_case["long"], main_case["extrema"], dpi,
+            names={"stick": "fig2_stick.png", "panels": "fig3_panels.png", "long": "fig4_joint_angle.png"},
+            t_end=key["first_stroke_end"], straight=straight_pose(sim, t_star),
+            panels_suffix=f" (alpha0 = {args.initial_angle})",
+            long_title=f"Fig. 4: joint angle over {long_duration:g} s, "
+                       f"{len(main_case['extrema'])} extrema")
         ex = main_case["extrema"]
         summary = {
             "study": "paper_forward",

@@ -46,7 +46,6 @@ import numpy as np  # noqa: E402
 
 from ocp.actuators import default_arm_actuators  # noqa: E402
 from ocp.io import (  # noqa: E402
-    StudyError,
     atomic_output_dir,
     check_writable,
     default_output,
@@ -58,8 +57,9 @@ from ocp.model import de_leva_arm, human_rom, paper_arm  # noqa: E402
 from ocp.optimal.parameters import get_parameter, parameter_unit  # noqa: E402
 from ocp.optimal.problem import StrikeProblem  # noqa: E402
 from ocp.optimal.strike import VerifyOptions  # noqa: E402
-from ocp.simulate.forward import simulate  # noqa: E402
-from ocp.sweep import Sweep, run_sweep  # noqa: E402
+from ocp.run.sweeps import against_trend, mass_points, solve_sweep  # noqa: E402
+from ocp.sweep import Sweep  # noqa: E402
+from ocp.tasks.paper import reference_strike  # noqa: E402
 from ocp.tasks.scenarios import canonical_scenarios  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -86,11 +86,10 @@ DEFAULTS = {
 
 
 def paper_problem() -> StrikeProblem:
+    """The scenario on the paper's arm at the free strike's T* (ocp.tasks.paper.reference_strike)."""
     chain = paper_arm()
-    free = simulate(chain, np.linspace(0, 1, 1001), [30.0, 0.0], (math.pi / 4, 0.0),
-                    events=("straight",))
     sc = next(s for s in canonical_scenarios() if s.name == SCENARIO)
-    return sc.problem(chain, free.first("straight"))
+    return sc.problem(chain, reference_strike(chain).t_ref)
 
 
 def human_problem() -> StrikeProblem:
@@ -100,14 +99,6 @@ def human_problem() -> StrikeProblem:
     return StrikeProblem(chain, horizon=HORIZON, actuators=default_arm_actuators("male"),
                          objective="hand_speed", direction=DIRECTION, x0=(q1, q1 - ELBOW0_RAD, 0.0, 0.0),
                          rom=rom, terminal_bounds={"alpha": (-np.inf, RELEASE_ALPHA_MAX)})
-
-
-def mass_points(problem: StrikeProblem, factors) -> list[dict]:
-    """Forearm+hand masses ``factor x`` the base's, inertia about the CM scaled alike."""
-    m0 = get_parameter(problem, "chain.forearm_hand.mass_kg")
-    i0 = get_parameter(problem, "chain.forearm_hand.inertia_kgm2")
-    return [{"chain.forearm_hand.mass_kg": m0 * f, "chain.forearm_hand.inertia_kgm2": i0 * f}
-            for f in factors]
 
 
 def sweeps(cfg: dict, seed: int) -> dict[str, Sweep]:
@@ -181,7 +172,7 @@ def describe(name: str, sw: Sweep, table) -> list[str]:
              f"{hi['whip_share']:.3f}.", ""]
     d = np.diff(t["speed_final"].to_numpy(float))
     lines += [f"Speed changes monotonically along the sweep: {bool(np.all(d >= 0) or np.all(d <= 0))} "
-              f"(largest step against the trend {_against(d):.3g} m/s).", ""]
+              f"(largest step against the trend {against_trend(d):.3g} m/s).", ""]
     jumps = np.flatnonzero(np.abs(np.diff(t["whip_share"].to_numpy(float))) > 0.1)
     if jumps.size:
         at = ", ".join(f"{t[x].iloc[j]:.4g} -> {t[x].iloc[j + 1]:.4g}" for j in jumps)
@@ -210,14 +201,6 @@ def describe(name: str, sw: Sweep, table) -> list[str]:
         lines.append("| " + " | ".join(f"{r[c]:.4g}" if isinstance(r[c], float) else str(r[c])
                                        for c in cols) + " |")
     return lines + [""]
-
-
-def _against(d: np.ndarray) -> float:
-    if d.size == 0:
-        return 0.0
-    trend = np.sign(d.sum()) or 1.0
-    bad = d[np.sign(d) == -trend]
-    return float(np.abs(bad).max()) if bad.size else 0.0
 
 
 def write_report(path: Path, tables: dict, cfg: dict, quick: bool, wall: float) -> None:
@@ -272,11 +255,8 @@ def main(argv=None) -> int:
     with atomic_output_dir(out) as tmp:
         for name, sw in plan.items():
             print(f"  {name}: {sw!r}", flush=True)
-            try:
-                table = run_sweep(sw, tmp / name, executor=executor, workers=workers,
-                                  scheduler=args.scheduler, progress=True)
-            except ValueError as exc:
-                raise StudyError(str(exc)) from None
+            table = solve_sweep(sw, tmp / name, executor=executor, workers=workers,
+                                scheduler=args.scheduler, progress=True)
             tables[name] = (sw, table)
         overview_figure(tables, tmp / "sweeps.png")
         wall = time.perf_counter() - t0

@@ -228,14 +228,14 @@ def test_paper_forward_example_reproduces_the_script(tmp_path):
 
 def test_free_vs_optimal_quick_subset_matches_the_script(tmp_path):
     """Two continuation scenarios and the contact strike of examples/free_vs_optimal.toml in
-    --quick mode, against the script's own code path (solve_family, solve_contact) with its
+    --quick mode, against the script's own code path (ocp.run.strikes.solve_strikes) with its
     --quick settings and seeds; the full file's problems, nesting and settings are compared
     exactly in test_studyfile.py."""
     from ocp.model import paper_arm
-    from ocp.optimal.continuation import solve_family
-    from ocp.optimal.search import seed_sequence
     from ocp.optimal.strike import StrikeOCP, VerifyOptions
-    from ocp.tasks.scenarios import canonical_scenarios
+    from ocp.run.strikes import Alone, solve_strikes
+    from ocp.tasks.paper import reference_strike
+    from ocp.tasks.scenarios import RATE_LIMIT, canonical_scenarios, contact_problem
 
     raw = tomllib.loads((ROOT / "examples" / "free_vs_optimal.toml").read_text())
     keep = ["opt_free_elbow_rom", "opt_elbow_5_rom", "contact_elbow_15_rom"]
@@ -253,18 +253,20 @@ def test_free_vs_optimal_quick_subset_matches_the_script(tmp_path):
     spec.loader.exec_module(fvo)
     cfg = dict(fvo.DEFAULTS["quick"])
     chain = paper_arm()
-    t_star, free_sim, probe = fvo.free_strike(chain, True)
+    ref = reference_strike(chain)
+    t_star, free_sim = ref.t_ref, ref.sim
     scen = {s.name: s for s in canonical_scenarios()}
     order = keep[:2]
-    problems = {n: scen[n].problem(chain, t_star, rate_limit=fvo.RATE_LIMIT) for n in order}
+    problems = {n: scen[n].problem(chain, t_star, rate_limit=RATE_LIMIT) for n in order}
+    problems[keep[2]] = contact_problem(chain, ref, RATE_LIMIT)
     ocp = StrikeOCP(N=cfg["N"])
     verify = VerifyOptions(max_N=cfg["max_N"])
-    root = seed_sequence(2026)
-    best = solve_family(ocp, problems, order, {order[1]: [order[0]]}, None,
-                        seed=seed_sequence(root, 0), n_starts=cfg["starts"], n_screen=cfg["screen"],
-                        n_verify=cfg["n_verify"], verify=verify)
-    _, best[keep[2]], _, _ = fvo.solve_contact(ocp, chain, probe, t_star, cfg, seed_sequence(root, 1),
-                                               verify, lambda _m: None)
+    # the script's settings: the contact strike with a quarter of the starts and no screening
+    best, _ = solve_strikes(ocp, problems, order, {order[1]: [order[0]]}, None,
+                            [Alone(keep[2], max(cfg["starts"] // 4, 2), 0, cfg["n_verify"])],
+                            seed=2026, n_starts=cfg["starts"], n_screen=cfg["screen"],
+                            n_verify=cfg["n_verify"], verify=verify, progress=False,
+                            log=lambda _m: None)
     assert got.loc["free", "cm_speed_final"] == pytest.approx(float(free_sim.cm_speed[-1]), rel=1e-12)
     for name, r in best.items():
         # the same computation in the same order: equal to round-off (1e-9 relative)

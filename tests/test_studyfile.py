@@ -347,31 +347,34 @@ def _script(name):
 
 def test_free_vs_optimal_file_is_the_scripts_study():
     """Same problems, continuation, seeds and search settings as studies/free_vs_optimal.py."""
-    from ocp.tasks.scenarios import canonical_scenarios, continuation_plan
+    from ocp.tasks.paper import reference_strike
+    from ocp.tasks.scenarios import RATE_LIMIT, canonical_scenarios, contact_problem, continuation_plan
 
     fvo = _script("free_vs_optimal")
     s = load_study(ROOT / "examples" / "free_vs_optimal.toml")
     chain = paper_arm()
-    t_star, _, probe = fvo.free_strike(chain, False)
+    ref = reference_strike(chain)
+    t_star, probe = ref.t_ref, ref.probe
     assert s.reference().t_ref == t_star
     order, warm_from, down_from = continuation_plan()
     scen = {x.name: x for x in canonical_scenarios()}
     probs = s.problems()
     for name in order:
-        assert probs[name] == scen[name].problem(chain, t_star, rate_limit=fvo.RATE_LIMIT), name
+        assert probs[name] == scen[name].problem(chain, t_star, rate_limit=RATE_LIMIT), name
     rows = {r["name"]: r for r in s.data["scenarios"]}
     assert [r["name"] for r in s.data["scenarios"] if r["continuation"]] == order
     assert {n: rows[n]["warm_from"] for n in order} == warm_from
     assert {n: rows[n]["down_from"] for n in order if "down_from" in rows[n]} == down_from
-    # the contact strike, as solve_contact builds it
+    # the contact strike, as the script builds it (contact_problem), built by hand
     n = chain.n
     xs = probe.state_at(t_star)
     from ocp.model.dynamics import dynamics_for
 
     target = dynamics_for(chain).kinematics(xs[None, :n], xs[None, n:])["hand"][0]
     want = scen["contact_elbow_15_rom"].problem(chain, (0.5 * t_star, 1.5 * t_star), straight=True,
-                                                hand_target=tuple(target), rate_limit=fvo.RATE_LIMIT)
+                                                hand_target=tuple(target), rate_limit=RATE_LIMIT)
     assert probs["contact_elbow_15_rom"] == want
+    assert contact_problem(chain, ref, RATE_LIMIT) == want
     assert s.seed() == 2026  # the script's default --seed
     for mode, quick in (("full", False), ("quick", True)):
         cfg = fvo.DEFAULTS[mode]
@@ -380,6 +383,7 @@ def test_free_vs_optimal_file_is_the_scripts_study():
                 got["down_pass"]) == (cfg["N"], cfg["starts"], cfg["screen"], cfg["n_verify"],
                                       cfg["max_N"], cfg["down_pass"]), mode
         assert s.search(quick, "contact_elbow_15_rom")["n_starts"] == max(cfg["starts"] // 4, 2)
+        assert s.search(quick, "contact_elbow_15_rom")["n_screen"] == 0  # the script screens none
 
 
 def test_paper_forward_file_is_the_papers_case():

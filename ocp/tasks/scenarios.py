@@ -17,7 +17,8 @@ from ocp.model import Chain
 from ocp.optimal.problem import StrikeProblem
 
 __all__ = ["Scenario", "canonical_scenarios", "continuation_plan", "ROM_RANGE", "ELBOW_LEVELS",
-           "PAPER_X0", "SHOULDER_LIMIT"]
+           "PAPER_X0", "SHOULDER_LIMIT", "RATE_LIMIT", "contact_problem", "scenario_row",
+           "TABLE_COLUMNS"]
 
 #: Elbow range of motion on the relative angle alpha - beta, rad (0 = straight).
 ROM_RANGE = (0.0, 2.6)
@@ -26,6 +27,20 @@ ELBOW_LEVELS = (5.0, 10.0, 15.0, 30.0)
 #: The paper's initial state (alpha, beta, alpha', beta'), rad and rad/s.
 PAPER_X0 = (np.pi / 4, 0.0, 0.0, 0.0)
 SHOULDER_LIMIT = 30.0
+#: Bound on every segment's angular velocity, rad/s: never binding at the verified optima
+#: (checked per row, ``rate_limit_active``).
+RATE_LIMIT = 400.0
+#: Columns of the scenarios table (``scenarios.csv``, docs/outputs.md) in order, before the
+#: strike metrics; the free strike's row leaves ``speed_final`` and ``hand_speed_resim`` empty.
+TABLE_COLUMNS = (
+    "scenario", "kind", "objective", "tau_s_max", "tau_e_max", "rom", "horizon_s", "cm_speed_final",
+    "cm_speed_resim", "hand_speed_final", "gain_vs_free_pct", "resim_rel_error", "state_rel_dev",
+    "mesh_intervals", "degree", "iterations", "solve_time_s", "starts", "starts_converged",
+    "starts_rejected", "starts_moved_by_refinement", "distinct_optima", "first_start_cm_speed",
+    "first_start_shortfall_pct", "rate_limit_active", "status", "success", "solver_status", "message",
+    "speed_final", "hand_speed_resim")
+_LEAD = ("objective", "tau_s_max", "tau_e_max", "rom", "horizon_s", "cm_speed_final",
+         "cm_speed_resim", "hand_speed_final")
 
 
 @dataclass(frozen=True)
@@ -105,3 +120,59 @@ def continuation_plan() -> tuple[list[str], dict[str, list[str]], dict[str, str]
                 down_from[lower] = name
         order += names
     return order, warm_from, down_from
+
+
+def contact_problem(chain: Chain, ref, rate_limit: float = RATE_LIMIT) -> StrikeProblem:
+    """The free-final-time contact strike: the hand at the reference strike's hand point at
+    T*, the arm straight, maximal hand speed, abs(tau_s) <= 30, abs(tau_e) <= 15 N m, with ROM,
+    the final time in [0.5, 1.5] T*.
+
+    Parameters
+    ----------
+    chain : ocp.model.Chain
+    ref : ocp.tasks.reference.Reference
+        The free strike (:func:`ocp.tasks.paper.reference_strike`): ``t_ref`` is T* (s),
+        ``hand`` the hand's position there (m).
+    rate_limit : float, rad/s
+
+    Returns
+    -------
+    StrikeProblem
+    """
+    sc = next(s for s in canonical_scenarios() if s.kind == "contact")
+    return sc.problem(chain, (0.5 * ref.t_ref, 1.5 * ref.t_ref), straight=True,
+                      hand_target=tuple(ref.hand), rate_limit=rate_limit)
+
+
+def scenario_row(name: str, kind: str, row: dict, free_speed: float) -> dict:
+    """A row of the scenarios table (``scenarios.csv``).
+
+    Parameters
+    ----------
+    name : str
+    kind : {"free", "optimal", "contact"}
+    row : dict
+        :meth:`ocp.optimal.results.StrikeResult.to_row` of the strike, or for ``free``
+        :func:`ocp.tasks.reference.reference_row` of the free strike.
+    free_speed : float, m/s
+        The free strike's distal CM speed at T*.
+
+    Returns
+    -------
+    dict
+        The columns of :data:`TABLE_COLUMNS` the strike has (``free``: every one but
+        ``speed_final`` and ``hand_speed_resim``), with ``gain_vs_free_pct`` (%),
+        ``first_start_cm_speed`` (m/s) and ``first_start_shortfall_pct`` (%; both NaN but for
+        ``optimal``).
+    """
+    row = {k: v for k, v in row.items() if k not in ("scenario", "kind", "gain_vs_reference_pct")}
+    if kind == "free":
+        row = {k: v for k, v in row.items() if k not in ("speed_final", "hand_speed_resim")}
+    first = row.pop("first_start_speed")
+    speed = row["cm_speed_final"]
+    opt = kind == "optimal"
+    out = dict(scenario=name, kind=kind, **{k: row.pop(k) for k in _LEAD},
+               gain_vs_free_pct=100 * (speed / free_speed - 1),
+               first_start_cm_speed=first if opt else np.nan,
+               first_start_shortfall_pct=100 * (1 - first / speed) if opt else np.nan, **row)
+    return {k: out[k] for k in TABLE_COLUMNS if k in out}
