@@ -117,8 +117,8 @@ def run_forward(study: Study, out: Path, *, quick, progress, say, **_):
                 t_end=t_end, straight=straight,
                 stick_title=f"{study.name}: stick figures to t = {t_end:.3f} s",
                 panels_suffix=f" ({study.name})",
-                long_title=f"{study.name}: joint angle over {fs['extended_s']:g} s, "
-                           f"{0 if extrema is None else len(extrema)} extrema")
+                long_title="" if long is None else (f"{study.name}: joint angle over "
+                                                    f"{fs['extended_s']:g} s, {len(extrema)} extrema"))
         if study.data["outputs"]["animation"]:
             _animate(tmp / "trajectory.csv", tmp, out, "animations", chain, say)
         write_json(tmp / "summary.json", {
