@@ -30,7 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from reference import paper_rhs  # noqa: E402
 
 from ocp.model import paper_arm  # noqa: E402
-from ocp.simulate.forward import simulate  # noqa: E402
+from ocp.simulation.forward import simulate  # noqa: E402
 
 TOL = 1e-10
 REPEATS = 7

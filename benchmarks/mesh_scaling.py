@@ -31,7 +31,7 @@ import numpy as np  # noqa: E402
 from ocp.model import paper_arm  # noqa: E402
 from ocp.optimal.problem import StrikeProblem  # noqa: E402
 from ocp.optimal.strike import StrikeOCP  # noqa: E402
-from ocp.simulate.forward import simulate  # noqa: E402
+from ocp.simulation.forward import simulate  # noqa: E402
 
 MESHES = (25, 50, 100, 200, 400)
 

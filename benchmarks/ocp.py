@@ -33,7 +33,7 @@ from ocp.model import paper_arm  # noqa: E402
 from ocp.model.dynamics import symbolic_dynamics  # noqa: E402
 from ocp.optimal.problem import StrikeProblem  # noqa: E402
 from ocp.optimal.strike import StrikeOCP  # noqa: E402
-from ocp.simulate.forward import simulate  # noqa: E402
+from ocp.simulation.forward import simulate  # noqa: E402
 
 N, RATE = 50, 400.0
 chain = paper_arm()

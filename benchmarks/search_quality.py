@@ -27,7 +27,7 @@ import pandas as pd  # noqa: E402
 from ocp.model import paper_arm  # noqa: E402
 from ocp.optimal.search import WorkerPool, multistart  # noqa: E402
 from ocp.optimal.strike import StrikeOCP  # noqa: E402
-from ocp.simulate.forward import simulate  # noqa: E402
+from ocp.simulation.forward import simulate  # noqa: E402
 from ocp.tasks.scenarios import PAPER_X0, canonical_scenarios  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

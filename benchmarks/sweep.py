@@ -36,7 +36,7 @@ import numpy as np  # noqa: E402
 from ocp.model import paper_arm  # noqa: E402
 from ocp.optimal.search import multistart, seed_sequence  # noqa: E402
 from ocp.optimal.strike import StrikeOCP, VerifyOptions  # noqa: E402
-from ocp.simulate.forward import simulate  # noqa: E402
+from ocp.simulation.forward import simulate  # noqa: E402
 from ocp.sweep import Sweep, run_sweep  # noqa: E402
 from ocp.tasks.scenarios import PAPER_X0, canonical_scenarios  # noqa: E402
 

@@ -9,8 +9,19 @@ The main API, from model to result::
     best = multistart(StrikeOCP(N=50), problem, n_starts=24, seed=0)
     best.success, best.status, best.message      # verified? why not?
 
-Modules follow the pipeline: model -> dynamics -> simulate / transcription ->
-strike -> search -> continuation -> analysis -> plotting; see docs/index.md.
+Subpackages follow the pipeline (docs/index.md)::
+
+    model/       segments, chains, presets, joint conventions, the Lagrangian dynamics
+    actuators/   per-joint actuator types behind one protocol (ideal, muscle-like, passive)
+    simulation/  torque inputs, the adaptive forward integrator, trajectories
+    optimal/     strike problems, direct collocation, verification, search, sensitivities
+    analysis/    induced accelerations, energy flow, whip share, timing
+    strategies/  forward strategies of the human strike (free whip, delay, ...)
+    tasks/       the paper's case and scenarios, the human strike, Alexander (1991)
+    sweep/       parameter sweeps (local processes, Dask)
+    studyfile/   TOML study files: schema, validation, building
+    run/         the one pipeline of studies and study files, the ``ocp`` command
+    figures/     plots and animations
 """
 
 from importlib import metadata as _metadata
@@ -22,8 +33,8 @@ from ocp.optimal.problem import StrikeProblem
 from ocp.optimal.results import SearchSummary, StrikeResult, Verification
 from ocp.optimal.search import WorkerPool, multistart
 from ocp.optimal.strike import StrikeOCP, VerifyOptions
-from ocp.simulate.forward import simulate
-from ocp.simulate.trajectory import Trajectory
+from ocp.simulation.forward import simulate
+from ocp.simulation.trajectory import Trajectory
 
 __all__ = [
     "Chain", "Segment", "paper_arm", "de_leva_arm", "simulate", "Trajectory",

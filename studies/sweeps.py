@@ -32,7 +32,6 @@ docs/sweeps.md), ``sweeps.png`` (all four), ``summary.json`` and ``report.md``. 
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 import time
@@ -44,7 +43,6 @@ matplotlib.use("Agg")  # headless: the study writes PNG files
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ocp.actuators import default_arm_actuators  # noqa: E402
 from ocp.io import (  # noqa: E402
     atomic_output_dir,
     check_writable,
@@ -53,25 +51,19 @@ from ocp.io import (  # noqa: E402
     versions,
     write_json,
 )
-from ocp.model import de_leva_arm, human_rom, paper_arm  # noqa: E402
+from ocp.model import paper_arm  # noqa: E402
 from ocp.optimal.parameters import get_parameter, parameter_unit  # noqa: E402
 from ocp.optimal.problem import StrikeProblem  # noqa: E402
 from ocp.optimal.strike import VerifyOptions  # noqa: E402
 from ocp.run.sweeps import against_trend, mass_points, solve_sweep  # noqa: E402
 from ocp.sweep import Sweep  # noqa: E402
+from ocp.tasks.human import make_case  # noqa: E402
 from ocp.tasks.paper import reference_strike  # noqa: E402
 from ocp.tasks.scenarios import canonical_scenarios  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = "sweeps"
 SCENARIO = "opt_elbow_15_rom"
-
-# the human strike of docs/human_strike.md (studies/human_strike.py), two segments, male
-SHOULDER0_DEG = 100.0          # upper arm 10 deg in front of the vertical
-ELBOW0_RAD = 2.0               # elbow flexed 2 rad
-HORIZON = (0.05, 0.40)         # s: bounds of the release time
-RELEASE_ALPHA_MAX = math.pi    # rad: the upper arm has not passed the forward horizontal
-DIRECTION = (1.0, 0.0)         # forward horizontal
 
 DEFAULTS = {
     # continued_starts = n_starts: the full seeded search at every point besides the warm
@@ -93,12 +85,9 @@ def paper_problem() -> StrikeProblem:
 
 
 def human_problem() -> StrikeProblem:
-    chain = de_leva_arm("male")
-    q1 = math.radians(SHOULDER0_DEG)
-    rom = {"shoulder": (0.5 * math.pi, 1.5 * math.pi), "elbow": human_rom(2)[1]}
-    return StrikeProblem(chain, horizon=HORIZON, actuators=default_arm_actuators("male"),
-                         objective="hand_speed", direction=DIRECTION, x0=(q1, q1 - ELBOW0_RAD, 0.0, 0.0),
-                         rom=rom, terminal_bounds={"alpha": (-np.inf, RELEASE_ALPHA_MAX)})
+    """The human strike of docs/human_strike.md: de Leva male arm, two segments, muscles,
+    forward hand velocity (``ocp.tasks.human``, the same problem as the human study's)."""
+    return make_case("male", 2, "hand").problems["muscle"]
 
 
 def sweeps(cfg: dict, seed: int) -> dict[str, Sweep]:

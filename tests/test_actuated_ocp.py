@@ -7,7 +7,7 @@ from scipy.optimize import minimize_scalar
 
 from ocp import StrikeOCP, StrikeProblem, de_leva_arm, paper_arm, simulate
 from ocp.actuators import default_arm_actuators
-from ocp.simulate.inputs import Piecewise
+from ocp.simulation.inputs import Piecewise
 
 X0 = (np.pi / 4, 0.5, 0.0, 0.0)
 

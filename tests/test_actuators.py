@@ -741,12 +741,12 @@ def test_default_arm_actuators_for_two_and_three_segments():
 
 def test_three_segment_forward_simulation_with_all_muscles():
     """All six generators of the three-segment de Leva arm excited (agonists of the strike fully,
-    antagonists at 0.2) from rest, through ocp.simulate.forward.simulate: it runs, each activation follows
+    antagonists at 0.2) from rest, through ocp.simulation.forward.simulate: it runs, each activation follows
     its excitation (a' > 0, within [0, 1], approaching u), the work-energy balance holds to
     1e-8 of the work (CVODES at 1e-10; the work is a state of the ODE, so only integration error
     remains), and the strike goes as the labels say: the shoulder extends (q1 up), the elbow
     extends (q1 - q2 down) and, supinated, the wrist extends (q2 - q3 down)."""
-    from ocp.simulate.forward import simulate
+    from ocp.simulation.forward import simulate
 
     chain = de_leva_arm(segments=3)
     act = default_arm_actuators(segments=3)

@@ -5,7 +5,7 @@ import pytest
 
 from ocp.analysis import energy_flow, induced_accelerations, strike_metrics
 from ocp.model import paper_arm
-from ocp.simulate.forward import simulate
+from ocp.simulation.forward import simulate
 
 T = np.linspace(0.0, 0.4, 401)
 

@@ -32,8 +32,8 @@ from ocp.analysis import (  # noqa: E402
 from ocp.figures import plotting  # noqa: E402
 from ocp.model import Chain, Segment, de_leva_arm, paper_arm  # noqa: E402
 from ocp.model.dynamics import dynamics_for  # noqa: E402
-from ocp.simulate.forward import simulate  # noqa: E402
-from ocp.simulate.trajectory import Trajectory  # noqa: E402
+from ocp.simulation.forward import simulate  # noqa: E402
+from ocp.simulation.trajectory import Trajectory  # noqa: E402
 
 G_VEC = lambda g: np.array([0.0, -g])  # noqa: E731 - gravity acts along -y
 

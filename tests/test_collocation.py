@@ -9,7 +9,7 @@ from ocp.optimal.collocation import scheme
 from ocp.optimal.problem import StrikeProblem
 from ocp.optimal.strike import StrikeOCP
 from ocp.optimal.transcription import DirectCollocation, OCPFunctions
-from ocp.simulate.forward import simulate
+from ocp.simulation.forward import simulate
 
 X0 = np.array([np.pi / 4, 0.0, 0.0, 0.0])
 

@@ -19,12 +19,12 @@ from scipy.integrate import solve_ivp
 from ocp import codegen
 from ocp.model import Chain, Segment, paper_arm
 from ocp.model.dynamics import Dynamics
-from ocp.simulate.forward import simulate
+from ocp.simulation.forward import simulate
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from reference import paper_rhs  # noqa: E402
 
-sim_mod = importlib.import_module("ocp.simulate.ode")  # the integrators and their caches
+sim_mod = importlib.import_module("ocp.simulation.ode")  # the integrators and their caches
 dyn_mod = importlib.import_module("ocp.model.dynamics")
 needs_compiler = pytest.mark.skipif(not codegen.compilation_enabled(),
                                     reason="no C compiler (or OCP_COMPILE=0): nothing compiled to test")

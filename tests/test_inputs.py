@@ -9,8 +9,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from ocp.model import paper_arm
-from ocp.simulate.forward import simulate
-from ocp.simulate.inputs import Constant, Piecewise, TimeFunction, as_input
+from ocp.simulation.forward import simulate
+from ocp.simulation.inputs import Constant, Piecewise, TimeFunction, as_input
 
 Q0 = [np.pi / 4, 0.0]
 RTOL = 1e-10

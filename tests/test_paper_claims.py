@@ -1,4 +1,4 @@
-"""The paper's claims, tested on the physics itself (ocp.simulate.forward), not through a study.
+"""The paper's claims, tested on the physics itself (ocp.simulation.forward), not through a study.
 
 The paper's case: Table 1 arm, moment tau_1 = 30 N m on the upper arm, free elbow
 (tau_2 = 0, "segment" convention), start at rest with alpha0 = pi/4, beta0 = 0.
@@ -17,7 +17,7 @@ from scipy.integrate import solve_ivp
 
 from ocp.analysis import amplitude_trend, induced_accelerations, states_at
 from ocp.model import paper_arm
-from ocp.simulate.forward import simulate
+from ocp.simulation.forward import simulate
 
 Q0 = [np.pi / 4, 0.0]
 TAU = [30.0, 0.0]

@@ -24,9 +24,9 @@ from reference import (
 from ocp.analysis import energy_flow, induced_accelerations
 from ocp.model import Chain, paper_arm
 from ocp.model.dynamics import Dynamics
-from ocp.simulate.forward import simulate
-from ocp.simulate.inputs import Piecewise
-from ocp.simulate.trajectory import Trajectory
+from ocp.simulation.forward import simulate
+from ocp.simulation.inputs import Piecewise
+from ocp.simulation.trajectory import Trajectory
 
 SEED = 7_2026
 Q0 = [np.pi / 4, 0.0]

@@ -493,7 +493,7 @@ def test_energy_flow_counts_a_ball_in_the_hand():
     with the lumped CM velocity, the balance and the sum both fail."""
     from ocp.analysis import energy_flow
     from ocp.model import Chain, PointMass, de_leva_arm
-    from ocp.simulate.forward import simulate
+    from ocp.simulation.forward import simulate
 
     base = de_leva_arm()
     arm = Chain(base.segments, g=base.g,

@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from ocp.model import paper_arm
-from ocp.simulate.forward import simulate
+from ocp.simulation.forward import simulate
 from ocp.tasks.reference import EventNotFound, reference_row, reference_strike
 
 

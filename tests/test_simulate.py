@@ -14,8 +14,8 @@ from scipy.integrate import solve_ivp
 from ocp.model import Chain, paper_arm
 from ocp.model.conventions import to_generalised, to_joint
 from ocp.model.dynamics import Dynamics
-from ocp.simulate.forward import simulate
-from ocp.simulate.inputs import Piecewise
+from ocp.simulation.forward import simulate
+from ocp.simulation.inputs import Piecewise
 
 Q0 = [np.pi / 4, 0.0]
 T1 = np.linspace(0.0, 1.0, 1001)
@@ -150,7 +150,7 @@ def test_input_kinds_agree():
 
 
 def test_dataframe_columns(paper_run):
-    from ocp.simulate.trajectory import CONTRACT_COLUMNS
+    from ocp.simulation.trajectory import CONTRACT_COLUMNS
 
     df = paper_run.to_dataframe()
     assert list(df.columns) == CONTRACT_COLUMNS
@@ -220,7 +220,7 @@ _SIGINT_CHILD = r"""
 import signal, sys
 signal.signal(signal.SIGINT, signal.default_int_handler)  # even if the parent ignores SIGINT
 from ocp.model import paper_arm
-from ocp.simulate.forward import simulate
+from ocp.simulation.forward import simulate
 kw = dict(events=(), rtol=1e-12, atol=1e-12, max_num_steps=10**9)
 # warm-up: builds and caches the integrator, so the signal arrives inside CVODES
 simulate(paper_arm(), [0.0, 0.01], [0.0, 0.0], [0.3, -1.0], [2.0, -3.0], **kw)
@@ -263,7 +263,7 @@ def on_term(signum, frame):  # a study's clean shutdown: raise, unwind, exit 143
     raise Terminated()
 signal.signal(signal.SIGTERM, on_term)
 from ocp.model import paper_arm
-from ocp.simulate.forward import simulate
+from ocp.simulation.forward import simulate
 kw = dict(events=(), rtol=1e-12, atol=1e-12, max_num_steps=10**9)
 simulate(paper_arm(), [0.0, 0.01], [0.0, 0.0], [0.3, -1.0], [2.0, -3.0], **kw)
 print("ready", flush=True)

@@ -40,7 +40,7 @@ def test_delayed_release_matches_hand_written_dynamics():
     assert names == ("shoulder.extension.a", "shoulder.flexion.a", "elbow.extension.a",
                      "elbow.flexion.a")
     t_rel, T = 0.12, 0.3
-    from ocp.simulate.inputs import Piecewise
+    from ocp.simulation.inputs import Piecewise
 
     controls = Piecewise([0.0, t_rel, T], [[1, 0, 0, 0], [1, 0, 1, 0]])
     t = np.linspace(0, T, 301)

@@ -14,7 +14,7 @@ from reference import arm_closed_form, paper_rhs
 from scipy.integrate import solve_ivp
 
 from ocp import StrikeOCP, StrikeProblem, VerifyOptions, paper_arm
-from ocp.simulate.forward import simulate
+from ocp.simulation.forward import simulate
 
 X0 = np.array([np.pi / 4, 0.0, 0.0, 0.0])
 T_STAR = 0.356

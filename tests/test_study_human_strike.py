@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ocp.simulate.trajectory import CONTRACT_COLUMNS
+from ocp.simulation.trajectory import CONTRACT_COLUMNS
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = ROOT / "studies" / "human_strike.py"

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ocp.simulate.trajectory import CONTRACT_COLUMNS
+from ocp.simulation.trajectory import CONTRACT_COLUMNS
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -14,7 +14,7 @@ import pytest
 
 from ocp.model import PointMass, de_leva_arm, human_rom, paper_arm
 from ocp.optimal.problem import StrikeProblem
-from ocp.simulate.forward import simulate
+from ocp.simulation.forward import simulate
 from ocp.studyfile import QUICK_SEARCH, SCHEMA, StudyFileError, load_study, loads_study
 
 ROOT = Path(__file__).resolve().parents[1]

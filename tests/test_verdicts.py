@@ -23,7 +23,7 @@ def test_braking_torque_deceleration_is_active():
     """A shoulder torque that reverses to -30 N m at 0.15 s (elbow free) decelerates the
     upper arm actively until it stops (0.24 s, before it swings back): the applied part
     opposes its motion on average, so the verdict is not 'passive'."""
-    from ocp.simulate.inputs import Piecewise
+    from ocp.simulation.inputs import Piecewise
 
     t = np.linspace(0, 0.24, 241)
     sim = simulate(paper_arm(), t, Piecewise([0.0, 0.15, 0.24], [[30.0, 0.0], [-30.0, 0.0]]),

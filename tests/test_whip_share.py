@@ -15,7 +15,7 @@ from ocp.actuators import ArmActuators, IdealTorque
 from ocp.analysis import energy_budget, energy_split, whip_share
 from ocp.model import Chain, Segment
 from ocp.optimal.problem import StrikeProblem
-from ocp.simulate.forward import simulate
+from ocp.simulation.forward import simulate
 from ocp.strategies import onsets_of, run_forward
 
 L1, L2, C1, C2, M1, M2, I1, I2 = 1.0, 1.0, 0.5, 0.5, 0.5, 0.5, 0.02, 0.02

@@ -19,7 +19,7 @@ import pandas as pd
 from ocp.actuators import ArmActuators
 from ocp.analysis.energy import energy_budget, energy_flow, whip_share
 from ocp.model import Chain, Segment
-from ocp.simulate.trajectory import Trajectory
+from ocp.simulation.trajectory import Trajectory
 
 __all__ = ["actuator_torques", "lumped_trajectory", "energy_split"]
 

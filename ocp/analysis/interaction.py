@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 
 from ocp.model.dynamics import dynamics_for
-from ocp.simulate.trajectory import Trajectory
+from ocp.simulation.trajectory import Trajectory
 
 __all__ = ["induced_accelerations", "deceleration_causes"]
 

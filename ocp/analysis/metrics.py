@@ -7,7 +7,7 @@ import pandas as pd
 
 from ocp.analysis.interaction import induced_accelerations
 from ocp.model.conventions import torque_names
-from ocp.simulate.trajectory import Trajectory
+from ocp.simulation.trajectory import Trajectory
 
 __all__ = ["strike_metrics"]
 

@@ -15,7 +15,7 @@ def states_at(sim, times) -> pd.DataFrame:
 
     Parameters
     ----------
-    sim : ocp.simulate.forward.SimulationResult
+    sim : ocp.simulation.forward.SimulationResult
     times : array_like, s
 
     Returns

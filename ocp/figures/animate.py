@@ -75,7 +75,7 @@ from ocp.figures.animation.render import (  # noqa: F401  (re-exported)
 )
 from ocp.figures.animation.sinks import _GifSink, _Mp4Sink, find_ffmpeg
 from ocp.model import Chain
-from ocp.simulate.trajectory import Trajectory
+from ocp.simulation.trajectory import Trajectory
 
 __all__ = ["animate", "load_strike", "Strike", "joint_positions", "fit_lengths", "frame_times",
            "frame_layout", "FrameLayout", "find_ffmpeg", "FORMATS", "DEFAULT_FPS", "DEFAULT_SIZE"]
@@ -167,7 +167,7 @@ def animate(source, out=None, *, fps=None, fmt=None, duration=None, trail=True, 
     Parameters
     ----------
     source : Trajectory, str or Path
-        A :class:`~ocp.simulate.trajectory.Trajectory` (a simulation, a result's trajectory), a
+        A :class:`~ocp.simulation.trajectory.Trajectory` (a simulation, a result's trajectory), a
         trajectory CSV, or a result directory of one of the studies: every trajectory
         CSV in it or below it (those with the ``t``, angle, ``_dot``, ``_ddot`` and
         ``hand_speed`` columns; ``select`` picks some).

@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ocp.model.conventions import torque_names
-from ocp.simulate.trajectory import Trajectory
+from ocp.simulation.trajectory import Trajectory
 
 __all__ = ["stick_figure", "paper_fig3", "joint_angle_long", "overlay_histories",
            "torque_histories", "speed_bars", "interaction_figure", "stick_figures_side_by_side"]

@@ -117,8 +117,8 @@ def screen(problem: StrikeProblem, profiles, rtol: float = 1e-6) -> np.ndarray:
     simulation fails score ``-inf``.
     """
     from ocp.optimal.strike import strike_functions
-    from ocp.simulate.forward import simulate
-    from ocp.simulate.inputs import Piecewise
+    from ocp.simulation.forward import simulate
+    from ocp.simulation.inputs import Piecewise
 
     chain, n = problem.chain, problem.n
     x0, T = np.asarray(problem.x0), problem.nominal_horizon

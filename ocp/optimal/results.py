@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 
 from ocp.optimal.problem import StrikeProblem
-from ocp.simulate.trajectory import Trajectory
+from ocp.simulation.trajectory import Trajectory
 
 __all__ = ["Verification", "SearchSummary", "StrikeResult", "STATUSES"]
 

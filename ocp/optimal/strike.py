@@ -44,9 +44,9 @@ from ocp.optimal.verification import (  # noqa: F401 - the private names are imp
     refine_result,
     verify_result,
 )
-from ocp.simulate.forward import simulate
-from ocp.simulate.inputs import Piecewise
-from ocp.simulate.trajectory import Trajectory
+from ocp.simulation.forward import simulate
+from ocp.simulation.inputs import Piecewise
+from ocp.simulation.trajectory import Trajectory
 
 __all__ = ["StrikeOCP", "VerifyOptions", "OBJECTIVES", "strike_functions", "VERIFY_TOL",
            "FULL_REACH_RTOL"]

@@ -124,7 +124,7 @@ def write_strike_files(tmp: Path, trajs: dict, results: dict, *, interaction: bo
     tmp : Path
         The (temporary) result directory; the sub-directories are created.
     trajs : dict
-        Name -> :class:`ocp.simulate.forward.SimulationResult` (CVODES trajectories).
+        Name -> :class:`ocp.simulation.forward.SimulationResult` (CVODES trajectories).
     results : dict
         Name -> :class:`ocp.optimal.results.StrikeResult`.
     interaction, energy, starts, collocation : bool

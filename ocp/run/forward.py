@@ -68,7 +68,7 @@ def save_forward_figures(tmp: Path, sim, long, extrema, dpi: int, *, names: dict
 def run_forward(study: Study, out: Path, *, quick, progress, say, **_):
     """Run a ``forward`` study: simulate, locate its events, write its result directory."""
     from ocp.analysis import states_at
-    from ocp.simulate.forward import simulate
+    from ocp.simulation.forward import simulate
 
     _use_agg()
     fs = study.forward_settings()

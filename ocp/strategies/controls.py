@@ -15,7 +15,7 @@ import numpy as np
 
 from ocp.actuators import ArmActuators
 from ocp.analysis.timing import agonist_index
-from ocp.simulate.inputs import Piecewise
+from ocp.simulation.inputs import Piecewise
 
 __all__ = ["agonist_index", "agonist_vector", "onsets_of", "control_input", "mesh_controls"]
 
@@ -50,7 +50,7 @@ def onsets_of(strategy: str, n: int, d: float = 0.0) -> list[float]:
 
 def control_input(act: ArmActuators, onsets, t_end: float):
     """The controls of ``onsets`` on [0, t_end] (s): a constant vector, or a
-    :class:`~ocp.simulate.inputs.Piecewise` input switching at each onset."""
+    :class:`~ocp.simulation.inputs.Piecewise` input switching at each onset."""
     times = sorted({0.0} | {o for o in onsets if 0.0 < o < t_end})
     rows = [agonist_vector(act, [j for j, o in enumerate(onsets) if o <= t]) for t in times]
     if len(times) == 1:

@@ -13,7 +13,7 @@ import pandas as pd
 
 from ocp.model.conventions import joint_names
 from ocp.optimal.problem import StrikeProblem
-from ocp.simulate.forward import simulate
+from ocp.simulation.forward import simulate
 from ocp.strategies.controls import control_input, onsets_of
 from ocp.strategies.outcome import Outcome
 from ocp.strategies.release import objective_speed, release, rom_exit
@@ -46,7 +46,7 @@ def run_forward(problem: StrikeProblem, onsets, lock_until: float, t_end: float,
 
     Returns
     -------
-    ocp.simulate.forward.SimulationResult
+    ocp.simulation.forward.SimulationResult
     """
     n = problem.n
     x0 = np.asarray(problem.x0)

@@ -150,7 +150,7 @@ def release(sim, problem: StrikeProblem, respect_rom: bool = True) -> dict:
 
     Parameters
     ----------
-    sim : ocp.simulate.forward.SimulationResult
+    sim : ocp.simulation.forward.SimulationResult
         The forward simulation (its output grid ``t``, s, and exact ``state_at``).
     problem : StrikeProblem
         Objective, horizon bounds (s), terminal bounds and ranges of motion (rad).

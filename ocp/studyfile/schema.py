@@ -190,7 +190,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "duration_s": Key(_num(0.0, 60.0, lo_open=True), "s", "length of the run", REQUIRED),
         "n_points": Key(_num(2, integer=True), "-", "uniform output points (default "
                         "max(1001, 1000 duration_s + 1))"),
-        "events": Key(_strs, "-", "events to locate (ocp.simulate.forward.EVENTS: straight, joint_extremum, "
+        "events": Key(_strs, "-", "events to locate (ocp.simulation.forward.EVENTS: straight, joint_extremum, "
                       "cm_speed_peak, q1_dot_peak, ...)", ["straight"]),
         "extended_s": Key(_num(0.0, 600.0, lo_open=True), "s", "also an extended run of this length "
                           "(1 ms output spacing) whose joint-angle extrema are located "
@@ -206,7 +206,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "torque_Nm": Key(_nums(), "N m", "constant torques of the reference forward simulation "
                          "(from the task's initial state)", REQUIRED),
         "convention": Key(_choice("joint", "segment"), "-", "as in [simulation]", "joint"),
-        "event": Key(_str, "-", "the event whose first instant is T_ref (ocp.simulate.forward.EVENTS)",
+        "event": Key(_str, "-", "the event whose first instant is T_ref (ocp.simulation.forward.EVENTS)",
                      "straight"),
         "search_s": Key(_num(0.0, 60.0, lo_open=True), "s", "the event is searched in [0, search_s]",
                         1.0),

@@ -110,7 +110,7 @@ class Study(ModelBuilder, TaskBuilder, SweepBuilder):
 
     # -- forward ---------------------------------------------------------------------------
     def _check_forward(self):
-        from ocp.simulate.forward import EVENTS
+        from ocp.simulation.forward import EVENTS
 
         s = self.data["simulation"]
         n = self._chain.n
@@ -125,7 +125,7 @@ class Study(ModelBuilder, TaskBuilder, SweepBuilder):
             self.fail("simulation", "extended_s", f"must be >= duration_s = {s['duration_s']} s")
 
     def forward_settings(self) -> dict:
-        """What :func:`ocp.simulate.forward.simulate` needs for a forward study: ``t`` (s), ``torque``
+        """What :func:`ocp.simulation.forward.simulate` needs for a forward study: ``t`` (s), ``torque``
         (N m), ``q0`` (rad), ``qd0`` (rad/s or None), ``convention``, ``events``, ``rtol``,
         ``atol``, ``method``, and ``extended_s`` (s or None)."""
         if self.kind != "forward":

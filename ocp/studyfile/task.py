@@ -63,7 +63,7 @@ class TaskBuilder:
             return None
         if self._reference is not None:
             return self._reference
-        from ocp.simulate.forward import EVENTS
+        from ocp.simulation.forward import EVENTS
 
         n = self._chain.n
         if r["event"] not in EVENTS:

@@ -15,7 +15,7 @@ import numpy as np
 
 from ocp.analysis import amplitude_trend, induced_accelerations, local_maxima, states_at
 from ocp.model import paper_arm
-from ocp.simulate.forward import simulate
+from ocp.simulation.forward import simulate
 from ocp.tasks.reference import Reference
 from ocp.tasks.reference import reference_strike as _reference_strike
 

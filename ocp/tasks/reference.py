@@ -27,9 +27,9 @@ class Reference:
     name : str
     t_ref : float, s
         First instant of the event (T_ref).
-    sim : ocp.simulate.forward.SimulationResult
+    sim : ocp.simulation.forward.SimulationResult
         The strike on ``[0, t_ref]`` (``n_points`` uniform points, no events).
-    probe : ocp.simulate.forward.SimulationResult
+    probe : ocp.simulation.forward.SimulationResult
         The run on ``[0, search_s]`` where the event was located.
     hand : (float, float), m
         Hand position at ``t_ref``.
@@ -62,7 +62,7 @@ def reference_strike(chain, torque, q0, qd0=None, *, convention: str = "joint",
         Initial angular velocities (default at rest).
     convention : {"joint", "segment"}
     event : str
-        An event of :data:`ocp.simulate.forward.EVENTS`; its first instant is T_ref.
+        An event of :data:`ocp.simulation.forward.EVENTS`; its first instant is T_ref.
     search_s : float, s
         The event is located in a run on ``[0, search_s]`` (``n_points`` points).
     n_points : int
@@ -79,10 +79,10 @@ def reference_strike(chain, torque, q0, qd0=None, *, convention: str = "joint",
     EventNotFound
         The event does not occur in ``(0, search_s]``.
     ValueError
-        Inputs :func:`ocp.simulate.forward.simulate` refuses.
+        Inputs :func:`ocp.simulation.forward.simulate` refuses.
     """
     from ocp.model.dynamics import dynamics_for
-    from ocp.simulate.forward import simulate
+    from ocp.simulation.forward import simulate
 
     n = chain.n
     probe = simulate(chain, np.linspace(0.0, search_s, n_points), list(torque), q0, qd0,

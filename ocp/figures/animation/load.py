@@ -23,7 +23,7 @@ from ocp.figures.animation.geometry import (
     fit_lengths,
 )
 from ocp.model import Chain
-from ocp.simulate.trajectory import Trajectory
+from ocp.simulation.trajectory import Trajectory
 
 _NEEDED = ("a time column 't' (s, strictly increasing); the segment angles (rad) 'alpha', 'beta' "
            "for two segments or 'q1' ... 'qn' (or the chain's coordinate names); and the hand speed "
@@ -112,7 +112,7 @@ def load_strike(source, *, chain: Chain | None = None, name: str | None = None) 
     Parameters
     ----------
     source : Trajectory, str or Path
-        A :class:`~ocp.simulate.trajectory.Trajectory` (a simulation or a result's trajectory), or a
+        A :class:`~ocp.simulation.trajectory.Trajectory` (a simulation or a result's trajectory), or a
         trajectory CSV (the studies' trajectory columns, ``docs/outputs.md``).
     chain : Chain, optional
         The arm, overriding any metadata; checked against the CSV's ``hand_speed``.

@@ -8,9 +8,9 @@ integration's accuracy. Events (for instance the first straight-arm instant
 integrator's end time, not read off the output grid.
 
 This module holds :func:`simulate` and its result; the ODE and its cached integrators
-are in :mod:`ocp.simulate.ode`, the events in :mod:`ocp.simulate.events`, the argument
-checks in :mod:`ocp.simulate.arguments` and the interrupt handling in
-:mod:`ocp.simulate.interrupt`.
+are in :mod:`ocp.simulation.ode`, the events in :mod:`ocp.simulation.events`, the argument
+checks in :mod:`ocp.simulation.arguments` and the interrupt handling in
+:mod:`ocp.simulation.interrupt`.
 
 Speed: an integrator is built once per model structure and output grid and reused
 (parameter values and the input's coefficients enter as its ``p``); one CVODES run
@@ -30,7 +30,7 @@ import numpy as np
 from ocp.codegen import compilation_enabled
 from ocp.model import Chain
 from ocp.model.conventions import check_convention, joint_names, to_joint
-from ocp.simulate.arguments import (  # noqa: F401 - the private names are importable from here
+from ocp.simulation.arguments import (  # noqa: F401 - the private names are importable from here
     _event_names,
     _locks,
     _output_times,
@@ -39,7 +39,7 @@ from ocp.simulate.arguments import (  # noqa: F401 - the private names are impor
     _torque_samples,
     _vector,
 )
-from ocp.simulate.events import (  # noqa: F401
+from ocp.simulation.events import (  # noqa: F401
     _EVENT_TOL,
     EVENTS,
     _cm_speed_rate,
@@ -48,9 +48,9 @@ from ocp.simulate.events import (  # noqa: F401
     _mapped_event,
     _refine,
 )
-from ocp.simulate.inputs import TimeFunction, as_input
-from ocp.simulate.interrupt import _Interruptible
-from ocp.simulate.ode import (  # noqa: F401
+from ocp.simulation.inputs import TimeFunction, as_input
+from ocp.simulation.interrupt import _Interruptible
+from ocp.simulation.ode import (  # noqa: F401
     _ORACLES,
     _affine_dae,
     _affine_integrator,
@@ -66,13 +66,13 @@ from ocp.simulate.ode import (  # noqa: F401
     _tau_expression,
     _xdot,
 )
-from ocp.simulate.trajectory import Trajectory
+from ocp.simulation.trajectory import Trajectory
 
 __all__ = ["simulate", "SimulationResult", "EVENTS"]
 
 @dataclass(repr=False)
 class SimulationResult(Trajectory):
-    """A forward simulation: the :class:`~ocp.simulate.trajectory.Trajectory` plus events.
+    """A forward simulation: the :class:`~ocp.simulation.trajectory.Trajectory` plus events.
 
     Attributes
     ----------
@@ -153,9 +153,9 @@ def simulate(
         * shape (n_t, n): samples at the output times ``t``, linearly
           interpolated between them (the same as
           ``Piecewise(t, torque, "linear")``; CVODES restarts at every sample);
-        * :class:`~ocp.simulate.inputs.Piecewise`: samples at other knots, zero-order
+        * :class:`~ocp.simulation.inputs.Piecewise`: samples at other knots, zero-order
           hold or linear (knots added to the integration grid so jumps are exact);
-        * a callable ``f(t)`` (or :class:`~ocp.simulate.inputs.TimeFunction`): called once
+        * a callable ``f(t)`` (or :class:`~ocp.simulation.inputs.TimeFunction`): called once
           with a CasADi symbol and built into the ODE exactly; it may use
           arithmetic, numpy ufuncs (``np.sin``, ``np.where``, ...) or CasADi
           functions, and return n values (list, tuple, array or SX vector).

@@ -8,9 +8,9 @@ locked joints, actuators; its parts: ``ode`` the ODE and its cached integrators,
 record of a strike from simulation or collocation).
 """
 
-from ocp.simulate.forward import SimulationResult, simulate
-from ocp.simulate.inputs import Constant, Piecewise, TimeFunction, as_input
-from ocp.simulate.trajectory import Trajectory
+from ocp.simulation.forward import SimulationResult, simulate
+from ocp.simulation.inputs import Constant, Piecewise, TimeFunction, as_input
+from ocp.simulation.trajectory import Trajectory
 
 __all__ = ["simulate", "SimulationResult", "Trajectory", "Constant", "Piecewise", "TimeFunction",
            "as_input"]

@@ -15,7 +15,7 @@ import numpy as np
 
 from ocp.codegen import Evaluator
 from ocp.model.dynamics import symbolic_dynamics
-from ocp.simulate.ode import _symbols, _xdot
+from ocp.simulation.ode import _symbols, _xdot
 
 __all__ = ["EVENTS"]
 

@@ -5,7 +5,7 @@ the segment angles and rates, the actuators' activation states (if any) and the 
 ``W`` of the applied moments. The ODE of one input segment is written in normalised time
 ``s in [0, 1]``, ``t = t0 + h s``, with the input affine in ``t`` (its coefficients are
 parameters, so one integrator serves every segment and every run of the same model
-structure and output grid) or a :class:`~ocp.simulate.inputs.TimeFunction`'s exact
+structure and output grid) or a :class:`~ocp.simulation.inputs.TimeFunction`'s exact
 ``f(t)``. Integrators of affine inputs are cached, and their right-hand side and
 Jacobian compiled to C when a compiler is available (:mod:`ocp.codegen`).
 """
@@ -22,7 +22,7 @@ from ocp.codegen import Evaluator, compilation_enabled, compile_functions
 from ocp.model.conventions import joint_matrix
 from ocp.model.dynamics import symbolic_dynamics
 from ocp.model.layout import ChainLayout, chain_layout
-from ocp.simulate.inputs import Constant, TimeFunction
+from ocp.simulation.inputs import Constant, TimeFunction
 
 
 @dataclass(frozen=True)

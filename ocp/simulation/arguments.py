@@ -1,4 +1,4 @@
-"""Argument checking of :func:`ocp.simulate.forward.simulate`: each argument validated at
+"""Argument checking of :func:`ocp.simulation.forward.simulate`: each argument validated at
 once, before integrating, with a message that names it."""
 
 from __future__ import annotations
@@ -8,8 +8,8 @@ import numbers
 import numpy as np
 
 from ocp.model.conventions import joint_names
-from ocp.simulate.events import EVENTS
-from ocp.simulate.inputs import Piecewise
+from ocp.simulation.events import EVENTS
+from ocp.simulation.inputs import Piecewise
 
 
 def _vector(name, value, n):
