@@ -26,7 +26,7 @@ import numpy as np
 
 __all__ = ["atomic_output_dir", "check_output", "check_writable", "result_owner", "RESULT_MARKER",
            "default_output", "versions", "write_json", "write_csv", "thin_rows", "to_json_safe",
-           "RESULT_DIGITS",
+           "RESULT_DIGITS", "TRAJECTORY_ROWS",
            "run_study", "exit_process", "StudyError", "EXIT_INTERRUPTED", "EXIT_TERMINATED", "EXIT_USAGE"]
 
 #: Exit status of a study interrupted by Ctrl-C (128 + SIGINT), and of a usage error.
@@ -298,6 +298,11 @@ def versions() -> dict:
 #: ``write_json(..., digits=RESULT_DIGITS)``): more than any result carries (solver
 #: tolerances 1e-8 to 1e-10), far fewer bytes than the 17 of a full repr.
 RESULT_DIGITS = 10
+
+#: Most rows of a strike's trajectory table in a result (every k-th row of the integrator's
+#: output and the last, :func:`thin_rows`): enough to redraw every figure and to check a
+#: strike by eye; the figures and every number of a result are computed on the full output.
+TRAJECTORY_ROWS = 401
 
 
 def _round(x: float, digits: int | None) -> float:

@@ -44,7 +44,16 @@ from ocp.figures.plotting import (
     stick_figures_side_by_side,
     torque_histories,
 )
-from ocp.io import atomic_output_dir, check_writable, default_output, run_study, versions, write_json
+from ocp.io import (
+    RESULT_DIGITS,
+    atomic_output_dir,
+    check_writable,
+    default_output,
+    run_study,
+    versions,
+    write_csv,
+    write_json,
+)
 from ocp.model import paper_arm
 from ocp.optimal.strike import StrikeOCP, VerifyOptions
 from ocp.run.common import save_figure, write_strike_files
@@ -309,7 +318,7 @@ def main(argv=None) -> int:
         table[col] = [metrics.get(n, {}).get(col, np.nan) for n in table["scenario"]]
 
     with atomic_output_dir(out) as tmp:
-        table.to_csv(tmp / "scenarios.csv", index=False)
+        write_csv(table, tmp / "scenarios.csv")
         all_trajs = dict(trajs, **({contact[0].name: contact[1].resim} if contact is not None else {}))
         write_strike_files(tmp, all_trajs, results)
         dpi = 70 if args.quick else 110
@@ -357,7 +366,7 @@ def main(argv=None) -> int:
             "contact_target_m": None if contact is None else list(contact[2]),
             "metrics": metrics, "deceleration": decel, "energy_budget": budgets,
             "versions": versions(),
-        })
+        }, digits=RESULT_DIGITS)
     log(f"wrote {out} in {time.perf_counter() - t0:.1f} s")
     log(f"free_vs_optimal: wall time {time.perf_counter() - t0:.1f} s on {workers} worker "
         f"process(es) (this process's CPU time {time.process_time():.1f} s)")

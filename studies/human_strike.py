@@ -54,7 +54,17 @@ import pandas as pd
 
 from ocp.analysis import energy_split, strike_timing
 from ocp.figures.plotting import torque_histories
-from ocp.io import atomic_output_dir, check_writable, default_output, run_study, versions, write_json
+from ocp.io import (
+    RESULT_DIGITS,
+    TRAJECTORY_ROWS,
+    atomic_output_dir,
+    check_writable,
+    default_output,
+    run_study,
+    versions,
+    write_csv,
+    write_json,
+)
 from ocp.model import DE_LEVA_REFERENCE
 from ocp.optimal.search import WorkerPool, seed_sequence
 from ocp.optimal.strike import StrikeOCP, VerifyOptions
@@ -183,15 +193,15 @@ def main(argv=None) -> int:
     with atomic_output_dir(out) as tmp:
         for sub in ("trajectories", "energy", "delay_search", "starts", "figures"):
             (tmp / sub).mkdir()
-        table.to_csv(tmp / "strategies.csv", index=False)
+        write_csv(table, tmp / "strategies.csv")
         for o in outcomes:
-            o.traj.to_dataframe().to_csv(tmp / "trajectories" / f"{o.label}.csv", index=False)
-            frames[o.label].to_csv(tmp / "energy" / f"{o.label}.csv", index=False)
+            write_csv(o.traj.to_dataframe(), tmp / "trajectories" / f"{o.label}.csv", max_rows=TRAJECTORY_ROWS)
+            write_csv(frames[o.label], tmp / "energy" / f"{o.label}.csv", max_rows=TRAJECTORY_ROWS)
             if o.result is not None:
-                o.result.starts.to_csv(tmp / "starts" / f"{o.label}.csv", index=False)
+                write_csv(o.result.starts, tmp / "starts" / f"{o.label}.csv")
         for (g, kind), tab in searches.items():
-            tab.to_csv(tmp / "delay_search" / f"{g}_{kind}.csv", index=False)
-        alex["sweep"].to_csv(tmp / "published_model.csv", index=False)
+            write_csv(tab, tmp / "delay_search" / f"{g}_{kind}.csv")
+        write_csv(alex["sweep"], tmp / "published_model.csv")
         dpi = 40 if args.quick else 80
         figs = {"answer.png": lambda: hfig.answer_figure(table)}  # drawn, saved and closed one by one
         for case in (cases[:1] if args.quick else cases):  # quick: one group's figures (smoke test)
@@ -250,7 +260,7 @@ def main(argv=None) -> int:
             "published_model": {k: v for k, v in alex.items() if k != "sweep"},
             "literature": human.LITERATURE,
             "versions": versions(),
-        })
+        }, digits=RESULT_DIGITS)
     log(f"wrote {out} in {time.perf_counter() - t0:.1f} s")
     return 0
 

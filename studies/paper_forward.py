@@ -28,7 +28,15 @@ import matplotlib
 matplotlib.use("Agg")  # headless: the study writes PNG files
 import numpy as np  # noqa: E402
 
-from ocp.io import atomic_output_dir, check_writable, default_output, run_study, versions, write_json  # noqa: E402
+from ocp.io import (  # noqa: E402
+    RESULT_DIGITS,
+    atomic_output_dir,
+    check_writable,
+    default_output,
+    run_study,
+    versions,
+    write_json,
+)
 from ocp.run.forward import save_forward_figures, straight_pose, write_forward_files  # noqa: E402
 from ocp.tasks.paper import READINGS, RTOL, TAU, run_case  # noqa: E402
 
@@ -262,7 +270,7 @@ def main(argv=None) -> int:
                      "long_duration_s": long_duration},
             "versions": versions(),
         }
-        write_json(tmp / "summary.json", summary)
+        write_json(tmp / "summary.json", summary, digits=RESULT_DIGITS)
         write_report(tmp / "report.md", main_case, alt_case, args.initial_angle, alt_reading,
                      long_duration)
     print(f"  T* = {t_star:.6f} s, CM speed {key['cm_speed_at_first_straight']:.3f} m/s; "

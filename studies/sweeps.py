@@ -44,6 +44,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ocp.io import (  # noqa: E402
+    RESULT_DIGITS,
     atomic_output_dir,
     check_writable,
     default_output,
@@ -257,7 +258,7 @@ def main(argv=None) -> int:
                               "speed_range_m_s": [float(t["speed_final"].min()),
                                                   float(t["speed_final"].max())]}
                        for name, (sw, t) in tables.items()},
-            "versions": versions()})
+            "versions": versions()}, digits=RESULT_DIGITS)
         write_report(tmp / "report.md", tables, cfg, args.quick, wall)
     print(f"sweeps: wrote {out} in {time.perf_counter() - t0:.1f} s", flush=True)
     return 0

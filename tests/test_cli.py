@@ -213,17 +213,18 @@ def test_paper_forward_example_reproduces_the_script(tmp_path):
     want = case["sim"].to_dataframe()
     got = pd.read_csv(out / "trajectory.csv")
     assert list(got.columns) == list(want.columns)
-    # the same CVODES run written with full precision: equal to round-off
-    np.testing.assert_allclose(got.to_numpy(), want.to_numpy(), rtol=1e-12, atol=1e-12)
+    # the same CVODES run, written with 10 significant digits (ocp.io.RESULT_DIGITS): equal to
+    # the rounding, 5e-10 relative (a different run or column would differ by far more)
+    np.testing.assert_allclose(got.to_numpy(), want.to_numpy(), rtol=6e-10, atol=1e-12)
     events = pd.read_csv(out / "events.csv")
     for name, times in case["sim"].events.items():
-        np.testing.assert_allclose(events.loc[events["event"] == name, "t"], times, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(events.loc[events["event"] == name, "t"], times, rtol=6e-10, atol=0)
     np.testing.assert_allclose(pd.read_csv(out / "joint_angle_extrema.csv").to_numpy(),
-                               case["extrema"].to_numpy(), rtol=1e-12, atol=1e-12)
+                               case["extrema"].to_numpy(), rtol=6e-10, atol=1e-12)
     row = pd.read_csv(out / "summary.csv").iloc[0]
-    assert row["first_straight_s"] == pytest.approx(case["key"]["t_first_straight"], abs=1e-12)
+    assert row["first_straight_s"] == pytest.approx(case["key"]["t_first_straight"], rel=6e-10)
     assert row["cm_speed_at_first_straight"] == pytest.approx(
-        case["key"]["cm_speed_at_first_straight"], rel=1e-10)
+        case["key"]["cm_speed_at_first_straight"], rel=6e-10)
 
 
 def test_free_vs_optimal_quick_subset_matches_the_script(tmp_path):
@@ -267,7 +268,8 @@ def test_free_vs_optimal_quick_subset_matches_the_script(tmp_path):
                             seed=2026, n_starts=cfg["starts"], n_screen=cfg["screen"],
                             n_verify=cfg["n_verify"], verify=verify, progress=False,
                             log=lambda _m: None)
-    assert got.loc["free", "cm_speed_final"] == pytest.approx(float(free_sim.cm_speed[-1]), rel=1e-12)
+    # 10 significant digits in the table (ocp.io.RESULT_DIGITS)
+    assert got.loc["free", "cm_speed_final"] == pytest.approx(float(free_sim.cm_speed[-1]), rel=6e-10)
     for name, r in best.items():
         # the same computation in the same order: equal to round-off (1e-9 relative)
         assert got.loc[name, "cm_speed_final"] == pytest.approx(r.cm_speed_final, rel=1e-9), name
@@ -275,7 +277,8 @@ def test_free_vs_optimal_quick_subset_matches_the_script(tmp_path):
         assert got.loc[name, "horizon_s"] == pytest.approx(r.horizon, rel=1e-9), name
         assert got.loc[name, "status"] == r.status, name
     gain = 100 * (got["cm_speed_final"] / got.loc["free", "cm_speed_final"] - 1)
-    np.testing.assert_allclose(got["gain_vs_free_pct"], gain, rtol=1e-12)
+    # the gain of the table's own (10-digit) speeds, itself written with 10 digits
+    np.testing.assert_allclose(got["gain_vs_free_pct"], gain, rtol=1e-8, atol=1e-9)
 
 
 # -- sweep ---------------------------------------------------------------------------------------

@@ -90,7 +90,13 @@ def test_write_strike_files(tmp_path, ref):
     write_strike_files(tmp_path, {"free": ref.sim}, {}, starts=False)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["energy", "interaction", "trajectories"]
     tr = pd.read_csv(tmp_path / "trajectories" / "free.csv")
-    assert len(tr) == 1001 and tr["t"].iloc[-1] == pytest.approx(ref.t_ref)
+    from ocp.io import TRAJECTORY_ROWS
+
+    # thinned to its own rows (ocp.io.thin_rows): first and last instant kept
+    assert 2 < len(tr) <= TRAJECTORY_ROWS and tr["t"].iloc[0] == 0.0
+    assert tr["t"].iloc[-1] == pytest.approx(ref.t_ref, rel=6e-10)
+    gap = np.abs(tr["t"].to_numpy()[:, None] - np.asarray(ref.sim.t)[None, :]).min(axis=1)
+    assert gap.max() <= 1e-9  # every row is one of the integrator's rows, not interpolated
     assert (tmp_path / "interaction" / "free.csv").stat().st_size > 0
 
 

@@ -140,7 +140,9 @@ def test_forearm_energy_is_the_lumped_forearm_and_ball(out, table, summary):
         vy = L1 * np.cos(a) * ad + C * np.cos(b) * bd
         y = L1 * np.sin(a) + C * np.sin(b)
         e2 = 0.5 * inertia * bd**2 + 0.5 * M * (vx**2 + vy**2) + M * g * y
-        np.testing.assert_allclose(en["subchain2_energy"], e2, rtol=1e-9, atol=1e-9, err_msg=case)
+        # both sides from tables of 10 significant digits (ocp.io.RESULT_DIGITS): the energy's
+        # terms carry a relative rounding of 5e-10 each, so 1e-8 (the wrong mass or CM is > 1e-3)
+        np.testing.assert_allclose(en["subchain2_energy"], e2, rtol=1e-8, atol=1e-8, err_msg=case)
 
 
 def test_energy_shares_add_up(out, table):

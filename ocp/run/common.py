@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from ocp.io import TRAJECTORY_ROWS, write_csv
 from ocp.studyfile import Study
 
 __all__ = ["RunResult", "default_out", "default_workers", "write_strike_files", "save_figure"]
@@ -136,16 +137,16 @@ def write_strike_files(tmp: Path, trajs: dict, results: dict, *, interaction: bo
     for sub in subs:
         (tmp / sub).mkdir()
     for nm, tr in trajs.items():
-        tr.to_dataframe().to_csv(tmp / "trajectories" / f"{nm}.csv", index=False)
+        write_csv(tr.to_dataframe(), tmp / "trajectories" / f"{nm}.csv", max_rows=TRAJECTORY_ROWS)
         if interaction:
-            induced_accelerations(tr).to_csv(tmp / "interaction" / f"{nm}.csv", index=False)
+            write_csv(induced_accelerations(tr), tmp / "interaction" / f"{nm}.csv", max_rows=TRAJECTORY_ROWS)
         if energy:
-            energy_flow(tr).to_csv(tmp / "energy" / f"{nm}.csv", index=False)
+            write_csv(energy_flow(tr), tmp / "energy" / f"{nm}.csv", max_rows=TRAJECTORY_ROWS)
     for nm, r in results.items():
         if collocation and r.trajectory is not None:
-            r.to_dataframe().to_csv(tmp / "collocation" / f"{nm}.csv", index=False)
+            write_csv(r.to_dataframe(), tmp / "collocation" / f"{nm}.csv")
         if starts and r.starts is not None:
-            r.starts.to_csv(tmp / "starts" / f"{nm}.csv", index=False)
+            write_csv(r.starts, tmp / "starts" / f"{nm}.csv")
 
 
 def _animate(csv: Path, tmp: Path, out: Path, sub: str, chain, say):

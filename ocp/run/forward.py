@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ocp.io import atomic_output_dir, versions, write_json
+from ocp.io import RESULT_DIGITS, atomic_output_dir, versions, write_csv, write_json
 from ocp.run.common import _animate, _common_files, _dpi, _result, _savefig, _source, _use_agg
 from ocp.studyfile import Study
 
@@ -44,10 +44,10 @@ def stroke_end(sim, t_star: float) -> float:
 def write_forward_files(tmp: Path, sim, long=None, extrema=None):
     """``trajectory.csv`` (the run) and, with an extended run, ``long_run.csv`` and
     ``joint_angle_extrema.csv`` (the states at its joint-angle extrema); docs/outputs.md."""
-    sim.to_dataframe().to_csv(tmp / "trajectory.csv", index=False)
+    write_csv(sim.to_dataframe(), tmp / "trajectory.csv")
     if long is not None:
-        long.to_dataframe().to_csv(tmp / "long_run.csv", index=False)
-        extrema.to_csv(tmp / "joint_angle_extrema.csv", index=False)
+        write_csv(long.to_dataframe(), tmp / "long_run.csv")
+        write_csv(extrema, tmp / "joint_angle_extrema.csv")
 
 
 def save_forward_figures(tmp: Path, sim, long, extrema, dpi: int, *, names: dict, t_end: float,
@@ -103,9 +103,9 @@ def run_forward(study: Study, out: Path, *, quick, progress, say, **_):
     with atomic_output_dir(out) as tmp:
         _common_files(tmp, study, _source(study))
         write_forward_files(tmp, sim, long, extrema)
-        events.to_csv(tmp / "events.csv", index=False)
-        states.to_csv(tmp / "event_states.csv", index=False)
-        table.to_csv(tmp / "summary.csv", index=False)
+        write_csv(events, tmp / "events.csv")
+        write_csv(states, tmp / "event_states.csv")
+        write_csv(table, tmp / "summary.csv")
         if study.data["outputs"]["plots"]:
             t_end, straight = float(sim.t[-1]), None
             if np.isfinite(t_star):
@@ -126,7 +126,7 @@ def run_forward(study: Study, out: Path, *, quick, progress, say, **_):
             "summary": row, "events": {e: sim.events[e].tolist() for e in fs["events"]},
             "parameters": chain.to_dict(), "initial_state": {"q0_rad": fs["q0"], "qd0_rad_s": fs["qd0"]},
             "torques": {"convention": fs["convention"], "values_Nm": fs["torque"]},
-            "integrator": sim.settings, "versions": versions()})
+            "integrator": sim.settings, "versions": versions()}, digits=RESULT_DIGITS)
         _forward_report(tmp / "report.md", study, row, events, residual, long, extrema)
     say(f"  {', '.join(f'{k} = {v:.6g}' for k, v in row.items() if k.startswith('first_'))}")
     return _result(out, table, True)

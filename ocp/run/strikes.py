@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from ocp.io import atomic_output_dir, versions, write_json
+from ocp.io import RESULT_DIGITS, atomic_output_dir, versions, write_csv, write_json
 from ocp.run.common import (
     _animate,
     _common_files,
@@ -194,13 +194,13 @@ def _write_strikes(study, out, quick, table, results, trajs, sens, sens_skipped,
     ref = study.reference()
     with atomic_output_dir(out) as tmp:
         _common_files(tmp, study, _source(study))
-        table.to_csv(tmp / "summary.csv", index=False)
+        write_csv(table, tmp / "summary.csv")
         write_strike_files(tmp, trajs, results, interaction=o["interaction"], energy=o["energy"],
                            starts=o["starts"], collocation=True)
         if sens:
             (tmp / "sensitivities").mkdir()
         for nm, df in sens.items():
-            df.to_csv(tmp / "sensitivities" / f"{nm}.csv", index=False)
+            write_csv(df, tmp / "sensitivities" / f"{nm}.csv")
         if o["plots"] and trajs:
             dpi = _dpi(study, quick)
             refname = ref.name if ref is not None else next(iter(trajs))
@@ -231,6 +231,6 @@ def _write_strikes(study, out, quick, table, results, trajs, sens, sens_skipped,
                 "computed": {nm: {"file": f"sensitivities/{nm}.csv", "of": df.attrs.get("of"),
                                   "optimum": df.attrs.get("optimum")} for nm, df in sens.items()},
                 "skipped": sens_skipped},
-            "versions": versions()})
+            "versions": versions()}, digits=RESULT_DIGITS)
         strikes_report(tmp / "report.md", study, table, search, quick, verify, results, sens,
                        sens_skipped)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ocp.io import to_json_safe
+from ocp.io import TRAJECTORY_ROWS, to_json_safe, write_csv
 from ocp.optimal.problem import StrikeProblem
 from ocp.optimal.results import StrikeResult
 from ocp.optimal.search import multistart, seed_sequence
@@ -106,7 +106,7 @@ def _solve_point(ocp: StrikeOCP, task: dict, i: int, params: dict, problem: Stri
                    "pid": os.getpid()},
     }
     record = json.loads(json.dumps(to_json_safe(record), allow_nan=False))
-    traj = None if r.resim is None else r.resim.to_dataframe().to_csv(index=False)
+    traj = None if r.resim is None else _compact_csv(r.resim.to_dataframe(), TRAJECTORY_ROWS)
     return record, traj
 
 
@@ -139,3 +139,13 @@ def _solve_chunk(task: dict, on_point=None) -> list[tuple[dict, str | None]]:
         if on_point is not None:
             on_point(rec)
     return new
+
+
+def _compact_csv(df, max_rows: int) -> str:
+    """A point's trajectory as result CSV text (:func:`ocp.io.write_csv`: 10 significant
+    digits, at most ``max_rows`` of its own rows)."""
+    import io
+
+    buf = io.StringIO()
+    write_csv(df, buf, max_rows=max_rows)
+    return buf.getvalue()

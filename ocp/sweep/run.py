@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from ocp.io import to_json_safe
+from ocp.io import RESULT_DIGITS, to_json_safe
 from ocp.optimal.strike import VerifyOptions
 from ocp.sweep.executors import EXECUTORS, _run_dask, _run_local
 from ocp.sweep.plots import plot_sweep
@@ -169,7 +169,7 @@ def run_sweep(sweep: Sweep, out, executor: str = "local", workers: int | None = 
     if missing:
         raise RuntimeError(f"points {missing} have no record after the run; run the sweep again")
     table = _table(sweep, records)
-    _atomic_write(out / "sweep.csv", table.to_csv(index=False))
+    _atomic_write(out / "sweep.csv", table.to_csv(index=False, float_format=f"%.{RESULT_DIGITS}g"))
     if plots:
         plot_sweep(table, sweep, out)
     meta["run"] = {"executor": executor, "workers": None if executor == "serial" else
