@@ -26,7 +26,7 @@ import numpy as np
 
 __all__ = ["atomic_output_dir", "check_output", "check_writable", "result_owner", "RESULT_MARKER",
            "default_output", "versions", "write_json", "write_csv", "thin_rows", "to_json_safe",
-           "RESULT_DIGITS", "TRAJECTORY_ROWS",
+           "RESULT_DIGITS", "TRAJECTORY_ROWS", "compact_png",
            "run_study", "exit_process", "StudyError", "EXIT_INTERRUPTED", "EXIT_TERMINATED", "EXIT_USAGE"]
 
 #: Exit status of a study interrupted by Ctrl-C (128 + SIGINT), and of a usage error.
@@ -240,14 +240,32 @@ def run_study(main, argv=None, name: str | None = None) -> int:
         signal.signal(signal.SIGTERM, previous)
 
 
+def compact_png(path: str | Path) -> None:
+    """Rewrite a figure as a 256-colour palette PNG (about a quarter of the bytes of
+    matplotlib's RGBA output for line plots, indistinguishable on screen); a file Pillow
+    cannot read is left as it is."""
+    from PIL import Image, UnidentifiedImageError
+
+    path = Path(path)
+    try:
+        with Image.open(path) as im:
+            im.load()
+            rgb = im.convert("RGB")
+    except (OSError, UnidentifiedImageError):
+        return
+    rgb.quantize(colors=256, method=Image.Quantize.FASTOCTREE).save(path, format="PNG", optimize=True)
+
+
 @contextlib.contextmanager
-def atomic_output_dir(out: str | Path, study: str | None = None, producer: str | None = None):
+def atomic_output_dir(out: str | Path, study: str | None = None, producer: str | None = None,
+                      compact_figures: bool = True):
     """Yield a temporary directory that replaces ``out`` only if the block succeeds.
 
     With ``study``, the result gets its :data:`RESULT_MARKER` (``study`` and
     ``producer``), by which :func:`check_output` recognises it later. ``out`` is
     resolved first (``.`` works). Check ``out`` with :func:`check_output` before
-    computing: this function replaces whatever is there.
+    computing: this function replaces whatever is there. With ``compact_figures`` the
+    result's PNG figures are stored as palette PNGs (:func:`compact_png`) before the move.
 
     The temporary directory is a sibling of ``out`` (same file system), so the
     final move is a rename; on any exception (Ctrl-C included) it is deleted and
@@ -265,6 +283,9 @@ def atomic_output_dir(out: str | Path, study: str | None = None, producer: str |
         if study is not None:
             (tmp / RESULT_MARKER).write_text(json.dumps({"study": study, "producer": producer}) + "\n")
         yield tmp
+        if compact_figures:
+            for png in sorted(tmp.rglob("*.png")):
+                compact_png(png)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
@@ -302,7 +323,7 @@ RESULT_DIGITS = 10
 #: Most rows of a strike's trajectory table in a result (every k-th row of the integrator's
 #: output and the last, :func:`thin_rows`): enough to redraw every figure and to check a
 #: strike by eye; the figures and every number of a result are computed on the full output.
-TRAJECTORY_ROWS = 401
+TRAJECTORY_ROWS = 201
 
 
 def _round(x: float, digits: int | None) -> float:

@@ -145,3 +145,28 @@ def test_write_json_rounds_only_when_asked(tmp_path):
     write_json(tmp_path / "b.json", {"x": np.pi})
     assert json.loads((tmp_path / "a.json").read_text()) == {"x": 3.141592654, "y": [0.3333333333, None]}
     assert json.loads((tmp_path / "b.json").read_text()) == {"x": np.pi}
+
+
+def test_result_figures_are_stored_as_palette_pngs(tmp_path):
+    """The figure written into a result keeps its size and looks the same (mean colour error
+    below 2 of 255 per channel on a line plot), in fewer bytes."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    fig, ax = plt.subplots(figsize=(4, 3))
+    t = np.linspace(0, 1, 500)
+    for k in range(5):
+        ax.plot(t, np.sin(2 * np.pi * (k + 1) * t), label=f"line {k}")
+    ax.legend()
+    fig.savefig(tmp_path / "raw.png", dpi=100)
+    with atomic_output_dir(tmp_path / "res", study="s") as tmp:
+        fig.savefig(tmp / "fig.png", dpi=100)
+    plt.close(fig)
+    raw, out = Image.open(tmp_path / "raw.png"), Image.open(tmp_path / "res" / "fig.png")
+    assert out.mode == "P" and out.size == raw.size
+    diff = np.abs(np.asarray(raw.convert("RGB"), float) - np.asarray(out.convert("RGB"), float))
+    assert diff.mean() < 2.0
+    assert (tmp_path / "res" / "fig.png").stat().st_size < (tmp_path / "raw.png").stat().st_size

@@ -6,8 +6,9 @@ Every CSV and JSON file present in both trees is compared: numbers to a relative
 tolerance (``|a - b| <= atol + rtol * max(|a|, |b|)``), strings exactly. Fields whose
 name says they are timings, versions, dates or paths are skipped (``TIMING``). A CSV
 whose rows are a different sampling of the same trajectory (a different row count)
-is compared by interpolating AFTER's numeric columns onto BEFORE's ``t`` only when
-``--resampled`` is given; otherwise a shape difference is a difference. Files in one
+is compared row by row when AFTER's rows are a subset of BEFORE's (matched by ``t``: a
+thinned trajectory, ``ocp.io.thin_rows``), by interpolation only when ``--resampled`` is
+given; otherwise a shape difference is a difference. Files in one
 tree only are listed. Exit status 0 when nothing differs, 1 otherwise.
 """
 
@@ -76,6 +77,14 @@ def compare_csv(pa: Path, pb: Path, where: str, rtol, atol, out: list, resampled
     extra = [c for c in B.columns if c not in A.columns and not _skip(c)]
     if extra:
         out.append(f"{where}: columns only in after: {extra}")
+    if len(A) != len(B) and "t" in A.columns and "t" in B.columns and len(B) < len(A):
+        # a thinned table (ocp.io.thin_rows): AFTER's rows must be rows of BEFORE, matched by t
+        ta, tb = A["t"].to_numpy(float), B["t"].to_numpy(float)
+        idx = np.clip(np.searchsorted(ta, tb), 0, len(ta) - 1)
+        left = np.clip(idx - 1, 0, len(ta) - 1)
+        idx = np.where(np.abs(ta[left] - tb) < np.abs(ta[idx] - tb), left, idx)
+        if np.all(np.abs(ta[idx] - tb) <= atol + rtol * np.maximum(np.abs(ta[idx]), np.abs(tb))):
+            A = A.iloc[idx].reset_index(drop=True)
     if len(A) != len(B):
         if resampled and "t" in A.columns and "t" in B.columns:
             tb = B["t"].to_numpy(float)
