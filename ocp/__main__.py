@@ -1,7 +1,5 @@
 """``python -m ocp``: the ``ocp`` command (see :mod:`ocp.run.cli`)."""
 
-import sys
+from ocp.run.cli import entry
 
-from ocp.run.cli import main
-
-sys.exit(main())
+entry()

@@ -26,7 +26,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import os
-import sys
 import time
 from pathlib import Path
 
@@ -47,8 +46,9 @@ from ocp.figures.plotting import (
 from ocp.io import (
     RESULT_DIGITS,
     atomic_output_dir,
-    check_writable,
+    check_output,
     default_output,
+    exit_process,
     run_study,
     versions,
     write_csv,
@@ -271,7 +271,7 @@ def main(argv=None) -> int:
     if args.workers is not None and args.workers < 1:
         ap.error("--workers must be >= 1")
     out = args.out or default_output(ROOT, "free_vs_optimal", args.quick)
-    check_writable(out)  # before any computing
+    check_output(out, "free_vs_optimal")  # before any computing: never over files it did not write
     t0 = time.perf_counter()
 
     def log(msg):
@@ -317,7 +317,7 @@ def main(argv=None) -> int:
     for col in ("t_peak_alpha_dot", "t_peak_beta_dot", "t_shoulder_reversal", "tau_s_min"):
         table[col] = [metrics.get(n, {}).get(col, np.nan) for n in table["scenario"]]
 
-    with atomic_output_dir(out) as tmp:
+    with atomic_output_dir(out, study="free_vs_optimal", producer="studies/free_vs_optimal.py") as tmp:
         write_csv(table, tmp / "scenarios.csv")
         all_trajs = dict(trajs, **({contact[0].name: contact[1].resim} if contact is not None else {}))
         write_strike_files(tmp, all_trajs, results)
@@ -374,4 +374,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(run_study(main))
+    exit_process(run_study(main))

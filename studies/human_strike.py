@@ -42,7 +42,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import os
-import sys
 import time
 from pathlib import Path
 
@@ -58,8 +57,9 @@ from ocp.io import (
     RESULT_DIGITS,
     TRAJECTORY_ROWS,
     atomic_output_dir,
-    check_writable,
+    check_output,
     default_output,
+    exit_process,
     run_study,
     versions,
     write_csv,
@@ -126,7 +126,7 @@ def main(argv=None) -> int:
         if 3 in segments and not wrist[0]:
             ap.error(f"--segments {args.segments}: {wrist[1]}")
     out = args.out or default_output(ROOT, STUDY, args.quick)
-    check_writable(out)  # before any computing
+    check_output(out, STUDY)  # before any computing: never over files it did not write
     t0 = time.perf_counter()
 
     def log(msg):
@@ -190,7 +190,7 @@ def main(argv=None) -> int:
             "shoulder_neg_tau": mv["shoulder.flexion.tau_iso"]}
 
     log("analysed every strategy; writing")
-    with atomic_output_dir(out) as tmp:
+    with atomic_output_dir(out, study=STUDY, producer="studies/human_strike.py") as tmp:
         for sub in ("trajectories", "energy", "delay_search", "starts", "figures"):
             (tmp / sub).mkdir()
         write_csv(table, tmp / "strategies.csv")
@@ -266,4 +266,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(run_study(main))
+    exit_process(run_study(main))

@@ -19,7 +19,6 @@ with ``--quick``, written atomically):
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from pathlib import Path
 
@@ -31,8 +30,9 @@ import numpy as np  # noqa: E402
 from ocp.io import (  # noqa: E402
     RESULT_DIGITS,
     atomic_output_dir,
-    check_writable,
+    check_output,
     default_output,
+    exit_process,
     run_study,
     versions,
     write_json,
@@ -220,7 +220,7 @@ def main(argv=None) -> int:
     if long_duration < args.duration:
         ap.error("--long-duration must be >= --duration")
     out = args.out or default_output(ROOT, "paper_forward", args.quick)
-    check_writable(out)  # before any computing
+    check_output(out, "paper_forward")  # before any computing: never over files it did not write
     dpi = 80 if args.quick else 130
     n_points = max(1001, int(round(args.duration * 1000)) + 1)
     alt_reading = "-pi/4" if args.initial_angle == "pi/4" else "pi/4"
@@ -233,7 +233,7 @@ def main(argv=None) -> int:
     alt_case = run_case(READINGS[alt_reading], args.duration, long_duration, n_points)
     sim, key = main_case["sim"], main_case["key"]
 
-    with atomic_output_dir(out) as tmp:
+    with atomic_output_dir(out, study="paper_forward", producer="studies/paper_forward.py") as tmp:
         write_forward_files(tmp, sim, main_case["long"], main_case["extrema"])
         t_star = key["t_first_straight"]
         save_forward_figures(
@@ -279,4 +279,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(run_study(main))
+    exit_process(run_study(main))

@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
 from pathlib import Path
 
@@ -46,8 +45,9 @@ import numpy as np  # noqa: E402
 from ocp.io import (  # noqa: E402
     RESULT_DIGITS,
     atomic_output_dir,
-    check_writable,
+    check_output,
     default_output,
+    exit_process,
     run_study,
     versions,
     write_json,
@@ -234,7 +234,7 @@ def main(argv=None) -> int:
         ap.error("--workers must be >= 1")
     executor = "dask" if args.scheduler else args.executor
     out = args.out or default_output(ROOT, STUDY, args.quick)
-    check_writable(out)  # before any computing
+    check_output(out, STUDY)  # before any computing: never over files it did not write
     cfg = DEFAULTS["quick" if args.quick else "full"]
     t0 = time.perf_counter()
     plan = sweeps(cfg, args.seed)
@@ -242,7 +242,7 @@ def main(argv=None) -> int:
     sizes = ", ".join(f"{k}: {len(s)} points" for k, s in plan.items())
     print(f"sweeps: {'quick' if args.quick else 'full'} run, {sizes} -> {out}", flush=True)
     tables = {}
-    with atomic_output_dir(out) as tmp:
+    with atomic_output_dir(out, study=STUDY, producer="studies/sweeps.py") as tmp:
         for name, sw in plan.items():
             print(f"  {name}: {sw!r}", flush=True)
             table = solve_sweep(sw, tmp / name, executor=executor, workers=workers,
@@ -265,4 +265,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(run_study(main))
+    exit_process(run_study(main))

@@ -2,7 +2,7 @@
 
 Usage::
 
-    ocp run STUDY.toml [--out DIR] [--quick] [--workers N] [--strict] [--quiet]
+    ocp run STUDY.toml [--out DIR] [--force] [--quick] [--workers N] [--strict] [--quiet]
     ocp sweep SWEEP.toml [--out DIR] [--workers N] [--scheduler ADDRESS]
                          [--executor {local,dask,serial}] [--quick] [--quiet]
     ocp animate RESULT [--out PATH] [--fps F] [--duration S] [--format {auto,gif,mp4}]
@@ -30,7 +30,7 @@ from pathlib import Path
 
 from ocp.io import EXIT_INTERRUPTED, EXIT_TERMINATED, EXIT_USAGE, StudyError, _Terminated, run_study
 
-__all__ = ["main", "build_parser", "EXIT_CODES", "EXIT_OK", "EXIT_ERROR", "EXIT_UNVERIFIED"]
+__all__ = ["main", "entry", "build_parser", "EXIT_CODES", "EXIT_OK", "EXIT_ERROR", "EXIT_UNVERIFIED"]
 
 EXIT_OK = 0
 EXIT_ERROR = 1
@@ -159,16 +159,22 @@ def build_parser() -> argparse.ArgumentParser:
     def common(p, sweep=False):
         p.add_argument("study", type=Path, metavar="SWEEP.toml" if sweep else "STUDY.toml",
                        help="the study file")
-        p.add_argument("--out", type=Path, default=None,
-                       help="result directory (default results/<study name>/, or "
-                            "results/quick/<study name>/ with --quick, under the current directory); "
-                            "replaced only when the run succeeds")
+        p.add_argument("--out", type=Path, default=None, help=(
+            "result directory (default results/<study name>/, or results/quick/<study name>/ with "
+            "--quick, under the current directory): a new or empty folder, or an earlier run of this "
+            "sweep, which is resumed in place (each point is written as soon as it is solved; only "
+            "the missing points are computed)") if sweep else (
+            "result directory (default results/<study name>/, or results/quick/<study name>/ with "
+            "--quick, under the current directory): a new or empty folder, or with --force an "
+            "earlier result of this study, replaced only when the run succeeds; a folder of other "
+            "files is refused (a sweep study resumes its earlier run in place)"))
         p.add_argument("--quick", action="store_true",
                        help="a smoke run: the [search.quick] settings (few starts, coarse mesh)")
         p.add_argument("--workers", type=_positive_int, default=None, metavar="N",
                        help="parallel worker processes (default the file's [search] workers, else the "
                             "machine's cores, at most the number of starts; the result is the same)")
-        p.add_argument("--quiet", "-q", action="store_true", help="no progress bars nor step lines")
+        p.add_argument("--quiet", "-q", action="store_true",
+                       help="no progress bars nor step lines: only the result directory's path")
 
     p = sub.add_parser("run", formatter_class=fmt, epilog=_EPILOG,
                        help="run a study file (forward, optimal, scenarios or sweep)",
@@ -176,6 +182,9 @@ def build_parser() -> argparse.ArgumentParser:
                                    "trajectories, figures, report.md, the resolved study file, "
                                    "package versions).")
     common(p)
+    p.add_argument("--force", action="store_true",
+                   help="replace an earlier result of the same study at --out (without it, such a "
+                        "folder is refused before any computing); never a folder of other files")
     p.add_argument("--strict", action="store_true",
                    help=f"exit with status {EXIT_UNVERIFIED} when an optimum is not verified")
     p = sub.add_parser("sweep", formatter_class=fmt, epilog=_EPILOG,
@@ -261,11 +270,14 @@ def _cmd_run(args, sweep: bool) -> int:
         res = run_study_file(study, args.out, quick=args.quick, workers=args.workers,
                              executor=getattr(args, "executor", None),
                              scheduler=getattr(args, "scheduler", None), progress=not args.quiet,
-                             log=(lambda _m: None) if args.quiet else None)
+                             log=(lambda _m: None) if args.quiet else None,
+                             force=getattr(args, "force", False))
     except (KeyboardInterrupt, _Terminated) as exc:
         if study.kind != "sweep":
             raise
         return _sweep_stopped(args, exc)
+    if args.quiet:
+        print(res.out, flush=True)  # where the results went: the one line of a quiet run
     if not res.all_verified:
         sys.stderr.write(f"ocp: warning: not every optimum is verified; see {res.out / 'report.md'}\n"
                          if study.kind != "sweep" else
@@ -381,5 +393,14 @@ def main(argv=None) -> int:
     return run_study(dispatch, None, name=f"ocp {args.command}")
 
 
+def entry():
+    """The console script ``ocp`` and ``python -m ocp``: :func:`main`, then
+    :func:`ocp.io.exit_process` (the process ends with the status even if a worker thread's
+    shutdown hangs after a signal)."""
+    from ocp.io import exit_process
+
+    exit_process(main())
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -100,7 +100,7 @@ def run_forward(study: Study, out: Path, *, quick, progress, say, **_):
         row["hand_speed_at_first_straight"] = float(at["hand_speed"])
     table = pd.DataFrame([row])
     t_star = row.get("first_straight_s", float("nan"))
-    with atomic_output_dir(out) as tmp:
+    with atomic_output_dir(out, study=study.name, producer="ocp run") as tmp:
         _common_files(tmp, study, _source(study))
         write_forward_files(tmp, sim, long, extrema)
         write_csv(events, tmp / "events.csv")

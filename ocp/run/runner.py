@@ -30,20 +30,20 @@ import time
 from pathlib import Path
 from typing import Callable
 
-from ocp.io import StudyError, check_writable
+from ocp.io import StudyError, check_output, check_writable, result_owner
 from ocp.run.common import RunResult, default_out, default_workers
 from ocp.run.forward import run_forward
 from ocp.run.strikes import run_strikes
 from ocp.run.sweeps import run_sweep_study
 from ocp.studyfile import Study
 
-__all__ = ["run_study_file", "default_out", "default_workers", "RunResult"]
+__all__ = ["run_study_file", "check_out", "default_out", "default_workers", "RunResult"]
 
 
 def run_study_file(study: Study, out: str | Path | None = None, *, quick: bool = False,
                    workers: int | None = None, executor: str | None = None,
                    scheduler: str | None = None, progress: bool = True,
-                   log: Callable[[str], None] | None = None) -> RunResult:
+                   log: Callable[[str], None] | None = None, force: bool = False) -> RunResult:
     """Run a study and write its result directory.
 
     Parameters
@@ -51,7 +51,9 @@ def run_study_file(study: Study, out: str | Path | None = None, *, quick: bool =
     study : Study
         From :func:`ocp.studyfile.load_study`.
     out : str or Path, optional
-        Result directory (default :func:`default_out`); replaced atomically.
+        Result directory (default :func:`default_out`), checked by :func:`check_out` before any
+        computing: a new or empty folder, or an earlier result of this study (replaced
+        atomically only with ``force``; a sweep's earlier run is resumed in place).
     quick : bool
         A smoke run: the search settings of ``[search.quick]`` (or
         :data:`ocp.studyfile.QUICK_SEARCH`), figures at 70 dpi; a sweep keeps the first
@@ -68,6 +70,8 @@ def run_study_file(study: Study, out: str | Path | None = None, *, quick: bool =
         Progress bars on stderr.
     log : callable, optional
         Receives one line per step (default: print to stdout).
+    force : bool
+        Replace an earlier result of the same study at ``out`` (``ocp run --force``).
 
     Returns
     -------
@@ -87,7 +91,7 @@ def run_study_file(study: Study, out: str | Path | None = None, *, quick: bool =
         raise StudyError(f"--executor and --scheduler are for sweep studies; {study.file} is a "
                          f"{study.kind!r} study")
     _check_optional_modules(study)
-    check_writable(out)  # before any computing
+    out = check_out(study, out, force=force)  # before any computing
     t0 = time.perf_counter()
     say(f"ocp: {study.kind} study {study.name!r} from {study.file} -> {out}"
         + (" (quick)" if quick else ""))
@@ -97,6 +101,53 @@ def run_study_file(study: Study, out: str | Path | None = None, *, quick: bool =
               progress=progress, say=say)
     say(f"ocp: wrote {out} in {time.perf_counter() - t0:.1f} s")
     return res
+
+
+def check_out(study: Study, out: str | Path, force: bool = False) -> Path:
+    """Check, before any computing, that ``study``'s result may be written at ``out``.
+
+    Forward and strike studies (:func:`ocp.io.check_output`): a new or empty folder, or an
+    earlier result of the same study when ``force``; never a folder holding the study file,
+    the user's own files or another study's result, nor the current directory or one
+    holding it (the result replaces its folder). A sweep resumes in place: an earlier run of
+    the same sweep (its marker, or its ``sweep.json``, whose fingerprint
+    :func:`ocp.sweep.run_sweep` checks) is continued whatever ``force`` says.
+
+    Parameters
+    ----------
+    study : Study
+    out : str or Path
+        The result directory (relative paths: from the current directory).
+    force : bool
+        Whether an earlier result of the same study may be replaced.
+
+    Returns
+    -------
+    Path
+        ``out``, resolved.
+
+    Raises
+    ------
+    ocp.io.StudyError
+        Saying what the folder holds and what to do.
+    """
+    res = Path(out).expanduser().resolve()
+    protect = [study.file] if Path(study.file).is_file() else []
+    if study.kind == "sweep":
+        if (res / "sweep.json").is_file() and result_owner(res) is None:  # a run from before the marker
+            for p in protect:
+                if res in Path(p).resolve().parents:
+                    raise StudyError(f"cannot write results to {res}: it holds {Path(p).resolve()}, an "
+                                     "input of this run; choose another --out (a new folder)")
+            return check_writable(res)
+        return check_output(res, study.name, replace=True, protect=protect)
+    cwd = Path.cwd().resolve()
+    if res == cwd or res in cwd.parents:
+        raise StudyError(f"cannot write results to {res}: it is the current directory"
+                         + ("" if res == cwd else " or holds it")
+                         + f", which a result replaces as a whole; choose a new folder, e.g. --out "
+                         f"results/{study.name}")
+    return check_output(res, study.name, replace=force, protect=protect)
 
 
 def _check_optional_modules(study: Study):

@@ -192,7 +192,7 @@ def _write_strikes(study, out, quick, table, results, trajs, sens, sens_skipped,
 
     o = study.data["outputs"]
     ref = study.reference()
-    with atomic_output_dir(out) as tmp:
+    with atomic_output_dir(out, study=study.name, producer="ocp run") as tmp:
         _common_files(tmp, study, _source(study))
         write_csv(table, tmp / "summary.csv")
         write_strike_files(tmp, trajs, results, interaction=o["interaction"], energy=o["energy"],

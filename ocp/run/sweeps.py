@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ocp.io import StudyError, versions
+from ocp.io import RESULT_MARKER, StudyError, versions
 from ocp.run.common import _result, _source, _write_atomic
 from ocp.run.reports import sweep_report
 from ocp.studyfile import Study
@@ -79,7 +79,9 @@ def against_trend(d) -> float:
 
 def run_sweep_study(study: Study, out: Path, *, quick, workers, executor, scheduler, progress, say):
     """Run a ``sweep`` study (``ocp sweep``, ``ocp run``): what :func:`solve_sweep` writes, plus
-    ``study.toml``, ``study_source.toml``, ``run.json`` and ``report.md``."""
+    ``study.toml``, ``study_source.toml``, ``run.json``, ``report.md`` and the result marker
+    (:data:`ocp.io.RESULT_MARKER`). The sweep resumes in place: run again, it computes only the
+    points missing from ``out``."""
     from ocp.optimal.strike import VerifyOptions
     from ocp.sweep import Sweep
 
@@ -115,4 +117,6 @@ def run_sweep_study(study: Study, out: Path, *, quick, workers, executor, schedu
         "axes": axes, "points": points, "versions": versions()}, indent=2) + "\n")
     ok = bool(table["success"].astype(bool).all()) if "success" in getattr(table, "columns", ()) else True
     _write_atomic(out / "report.md", sweep_report(study, table, sweep, s, executor, quick))
+    # the marker by which the next run recognises this study's sweep (ocp.io.check_output)
+    _write_atomic(out / RESULT_MARKER, json.dumps({"study": study.name, "producer": "ocp run"}) + "\n")
     return _result(out, table, ok)

@@ -77,9 +77,12 @@ def load_study(path: str | Path) -> Study:
     if path.is_dir():
         raise StudyFileError(f"{path}: is a directory, expected a study file (.toml)")
     try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise StudyFileError(f"{path}: cannot read: {exc}") from None
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise StudyFileError(f"{path}: is not a text file: a study file is TOML text "
+                             "(docs/study_files.md)") from None
+    except OSError as exc:
+        raise StudyFileError(f"{path}: cannot read: {exc.strerror or exc}") from None
     return loads_study(text, file=str(path))
 
 
