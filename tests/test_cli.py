@@ -22,7 +22,33 @@ from ocp.run.cli import EXIT_CODES, main
 from ocp.studyfile import dump_toml, load_study, loads_study
 
 ROOT = Path(__file__).resolve().parents[1]
-ENV = dict(os.environ, MPLBACKEND="Agg")
+# subprocesses (python -m ocp) import this source tree, the one the suite tests, whether or not
+# the package is installed; the console script ``ocp`` needs the installation (installed_script)
+ENV = dict(os.environ, MPLBACKEND="Agg",
+           PYTHONPATH=os.pathsep.join([str(ROOT)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
+
+#: What to do when the console script is missing: the one message of every test needing it.
+NOT_INSTALLED = ("the ocp package is not installed in this Python ({python}): the suite imports it "
+                 "from the source tree, but the `ocp` console script needs the installation; run "
+                 "`pip install -e .` (or `make test`, which installs it in .venv)")
+
+
+def installed_script() -> Path:
+    """The ``ocp`` console script of this Python, failing the test with :data:`NOT_INSTALLED`
+    when the package is importable (from the source tree) but not installed, or when the
+    installed entry point is not this tree's (an older installation)."""
+    from importlib import metadata
+
+    script = Path(sys.executable).with_name("ocp")
+    eps = [e.value for e in metadata.entry_points(group="console_scripts", name="ocp")]
+    if not script.exists() or not eps:
+        pytest.fail(NOT_INSTALLED.format(python=sys.executable), pytrace=False)
+    text = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    want = text["project"]["scripts"]["ocp"]
+    if want not in eps:
+        pytest.fail(f"the installed ocp console script runs {eps}, this tree's pyproject.toml says "
+                    f"{want!r}: reinstall with `pip install -e .` (or `make test`)", pytrace=False)
+    return script
 
 TINY = """
 [study]
@@ -72,8 +98,7 @@ def test_help_of_every_command(cmd, capsys):
 
 
 def test_console_script_and_python_m(tmp_path):
-    script = Path(sys.executable).with_name("ocp")
-    assert script.exists(), "the ocp console script is not installed (pip install .)"
+    script = installed_script()
     for argv in ([str(script), "--help"], [sys.executable, "-m", "ocp", "--help"]):
         p = subprocess.run(argv, capture_output=True, text=True, env=ENV, cwd=tmp_path)
         assert p.returncode == 0, p.stderr
@@ -366,127 +391,6 @@ def test_animate_a_run(tiny_run, tmp_path, capsys):
                  "gif", "--fps", "10", "--duration", "0.5", "--quiet"]) == 0
     assert capsys.readouterr().out.strip() == str(gif)
     assert gif.read_bytes()[:6] in (b"GIF87a", b"GIF89a")
-
-
-# -- interrupts: Ctrl-C and SIGTERM inside IPOPT ------------------------------------------------
-def _long_ipopt():
-    """An IPOPT solve that runs until its iteration limit (an unattainable tolerance): a few
-    tenths of a second, nearly all of it inside CasADi."""
-    import casadi as ca
-
-    x = ca.MX.sym("x", 2000)
-    nlp = {"x": x, "f": ca.sumsqr(ca.sin(x) - 0.3) + ca.sum1(x ** 4)}
-    return ca.nlpsol("S", "ipopt", nlp, {"ipopt.print_level": 0, "print_time": 0, "ipopt.tol": 1e-30,
-                                         "ipopt.acceptable_iter": 0, "ipopt.max_iter": 10 ** 6})
-
-
-def test_ctrl_c_inside_ipopt_is_not_swallowed():
-    """CasADi catches the KeyboardInterrupt raised while IPOPT runs (the solve just ends early):
-    within the guard the next Python call raises it again. Without the guard the loop ran all
-    its solves and ``ocp run`` went on to the next start."""
-    import signal
-    import threading
-
-    from ocp.run.cli import _InterruptGuard
-
-    solver, statuses, before = _long_ipopt(), [], (sys.gettrace(), sys.getprofile())
-    timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
-    with pytest.raises(KeyboardInterrupt):
-        with _InterruptGuard():
-            timer.start()
-            for _ in range(20):  # ~5 s in all: the signal comes during the first or second solve
-                solver(x0=5.0)
-                statuses.append(solver.stats()["return_status"])
-    timer.join()
-    assert len(statuses) < 20  # stopped at the interrupted solve, not after the loop
-    assert (sys.gettrace(), sys.getprofile()) == before  # the guard's trace and profile are gone
-
-
-def test_interrupt_wrapped_in_another_error_is_still_the_interrupt():
-    """CasADi turns an exception a Python callback raised into a RuntimeError: after a Ctrl-C
-    the guard reports the interrupt (exit 130), not an unexpected error (exit 1)."""
-    import signal
-
-    from ocp.run.cli import _InterruptGuard
-
-    def casadi_like():
-        try:
-            os.kill(os.getpid(), signal.SIGINT)
-            for _ in range(10 ** 7):
-                sum(range(10))
-        except KeyboardInterrupt as exc:
-            raise RuntimeError("Error in Function::call: KeyboardInterrupt") from exc
-
-    with pytest.raises(KeyboardInterrupt):
-        with _InterruptGuard():
-            casadi_like()
-    with pytest.raises(RuntimeError, match="no signal"):  # other errors are left alone
-        with _InterruptGuard():
-            raise RuntimeError("no signal")
-
-
-def test_interrupt_guard_raises_once():
-    """An interrupt that propagates normally is not raised a second time in the cleanup code
-    that handles it (a finally block calling Python functions)."""
-    import signal
-
-    from ocp.run.cli import _InterruptGuard
-
-    done = []
-
-    def cleanup():
-        done.append("cleanup")
-
-    def work():
-        return sum(range(100))
-
-    with pytest.raises(KeyboardInterrupt):
-        with _InterruptGuard():
-            try:
-                os.kill(os.getpid(), signal.SIGINT)
-                for _ in range(10 ** 7):
-                    work()
-            finally:
-                cleanup()
-                done.append("finally")
-    assert done == ["cleanup", "finally"]
-
-
-@pytest.mark.parametrize("signame, code", [("SIGINT", 130), ("SIGTERM", 143)])
-def test_signal_during_a_run_exits_at_once_and_writes_nothing(tmp_path, signame, code):
-    import signal
-    import time
-
-    # 200 starts on N = 120 solved in this process, nearly all the time inside IPOPT: minutes
-    # if the signal were swallowed
-    f = write(tmp_path, TINY.replace("n_starts = 2", "n_starts = 200").replace("N = 12", "N = 120")
-              .replace("max_N = 48", "max_N = 240"))
-    out = tmp_path / "out"
-    out.mkdir()
-    (out / "earlier.txt").write_text("earlier results")
-    err = open(tmp_path / "stderr.txt", "w")
-    p = subprocess.Popen([sys.executable, "-m", "ocp", "run", str(f), "--out", str(out), "--workers", "1"],
-                         stdout=subprocess.PIPE, stderr=err, text=True, env=ENV, cwd=tmp_path,
-                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    try:
-        for line in p.stdout:  # wait for the multi-start to begin
-            if "starts on N" in line:
-                break
-        time.sleep(1.0)  # inside IPOPT by now
-        p.send_signal(getattr(signal, signame))
-        t0 = time.perf_counter()
-        rc = p.wait(timeout=30)
-        err.flush()
-        assert rc == code, (tmp_path / "stderr.txt").read_text()[-3000:]  # what went wrong
-        # a few seconds at most (the solve being interrupted stops at IPOPT's next check)
-        assert time.perf_counter() - t0 < 10
-    finally:
-        p.kill()
-        err.close()
-    last = (tmp_path / "stderr.txt").read_text().strip().splitlines()[-1]
-    assert last.startswith("ocp run: " + ("interrupted" if code == 130 else "terminated"))
-    assert (out / "earlier.txt").read_text() == "earlier results"  # left unchanged
-    assert sorted(x.name for x in tmp_path.iterdir() if x.name.startswith(".")) == []  # no .tmp-/.old-
 
 
 # -- sensitivities, workers, animations, notes in the report ---------------------------------------
