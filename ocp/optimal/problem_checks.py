@@ -221,8 +221,10 @@ def check_final_speed(final_speed, direction) -> float | None:
     if final_speed is None:
         return None
     fs = _real(final_speed, "final_speed", "final_speed")
-    if fs < 0 and direction is None:
-        raise FieldError("final_speed", f"final_speed must be >= 0 m/s, got {fs}")
+    if fs < 0:  # a speed, or with direction the component along it: reverse direction instead
+        raise FieldError("final_speed", f"final_speed must be >= 0 m/s, got {fs}"
+                         + ("" if direction is None else " (a bound on the velocity along direction: "
+                            "for a strike the other way, reverse direction)"))
     return fs
 
 

@@ -104,7 +104,11 @@ class StrikeOCP:
                 raise TypeError(f"actuators: expected an ocp.actuators.ArmActuators, got "
                                 f"{type(actuators).__name__}")
             if actuators.n != self.n:
-                raise ValueError(f"actuators: {actuators.n} joints for {self.n} segments")
+                raise ValueError(f"actuators: {actuators.n} joints {list(actuators.names)}, but this "
+                                 f"StrikeOCP is built for n_segments={self.n}"
+                                 + (" (the default)" if n_segments == 2 else "")
+                                 + f": give StrikeOCP(n_segments={actuators.n}, actuators=...) for a "
+                                 f"{actuators.n}-segment chain, or actuators of {self.n} joints")
         self.actuators = actuators
         self.chain_layout = chain_layout(self.n, actuators)  # where p, x, target, terminal rows sit
         if compiled not in (None, True, False):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ocp.studyfile.joints import joint_fields
 from ocp.studyfile.schema import _ACTUATORS
 
 __all__ = ["ModelBuilder"]
@@ -93,7 +94,11 @@ class ModelBuilder:
             if extra:
                 self.fail(label, extra[0], "only with preset = \"default\" (ideal torque limits "
                           "have no other parameters)")
-            return None
+            if not a.get("joints"):
+                return None
+            from ocp.actuators import ArmActuators
+
+            return self._with_joints(ArmActuators.ideal(self._tau_max(a, label), joints), a, label)
         from ocp.actuators import default_arm_actuators
 
         for k in ("sex", "forearm", "activation"):
@@ -104,6 +109,7 @@ class ModelBuilder:
                                         activation=a.get("activation", "dynamics"))
         except ValueError as exc:
             self.fail(label, "ideal_Nm" if "joint" in str(exc) else "preset", str(exc))
+        act = self._with_joints(act, a, label)
         if a.get("params"):
             try:
                 act = act.with_params(a["params"])
@@ -116,6 +122,30 @@ class ModelBuilder:
                 act = act.scaled(j, f)
             except ValueError as exc:
                 self.fail(label, "strength", str(exc))
+        return act
+
+    def _with_joints(self, act, a: dict, label: str):
+        """``act`` with the joints of ``[actuators.joints.<joint>]`` replaced: each built by
+        :func:`ocp.actuators.registry.build_actuator` from its type and fields
+        (:mod:`ocp.studyfile.joints`), then :meth:`ArmActuators.with_joint`."""
+        from ocp.actuators.registry import build_actuator
+
+        for j, spec in (a.get("joints") or {}).items():
+            where = f"actuators.joints.{j}" if label == "actuators" else label
+            if j not in act.names:
+                self.fail(where, None, f"unknown joint {j!r}; joints of this chain: {list(act.names)}")
+            try:
+                type_name, fields, named = joint_fields(spec, j)
+            except KeyError as exc:
+                self.fail(where, "type", str(exc).strip("'\""))
+            except ValueError as exc:
+                self.fail(where, exc.args[0], exc.args[1])
+            try:
+                act = act.with_joint(build_actuator(type_name, j, fields))
+            except (ValueError, TypeError) as exc:
+                msg = str(exc)
+                key = next((k for f, k in named.items() if f" {f} " in f" {msg} "), None)
+                self.fail(where, key, msg + (f" (the study file's {key})" if key else ""))
         return act
 
     def _tau_max(self, a: dict, label: str):

@@ -24,6 +24,7 @@ from ocp.studyfile.checks import (
     _strs,
     _torques,
 )
+from ocp.studyfile.joints import check_joints
 
 __all__ = ["SCHEMA", "KINDS", "TABLES_OF_KIND", "QUICK_SEARCH"]
 
@@ -72,7 +73,8 @@ _TASK = {
     "qd0_rad_s": Key(_nums(), "rad/s", "as qd0_deg_s, in rad/s"),
     "rom_deg": Key(_rom, "deg", "ranges of motion of joint angles along the path (0 = straight, "
                    "> 0 flexed): [lo, hi] for the distal joint, a table {elbow = [lo, hi], wrist = "
-                   "[lo, hi]}, or \"human\" (ocp.model.human_rom: elbow 0-150 deg, wrist -70-80 deg)"
+                   "[lo, hi]}, or \"human\" (ocp.model.human_rom: elbow 0-150 deg, wrist -70-80 deg with the "
+                   "forearm supinated, its sign swapped with [actuators] forearm = \"pronated\")"
                    + _ANGLE_DOC),
     "rom_rad": Key(_rom, "rad", "as rom_deg, in radians"),
     "terminal_bounds_deg": Key(_bounds_table, "deg", "bounds at the final time on segment angles "
@@ -95,7 +97,9 @@ _ACTUATORS = {
                   "ocp.actuators.default_arm_actuators (Hill-type flexors and extensors, activation "
                   "dynamics) for every joint of the chain"),
     "sex": Key(_choice("male", "female"), "-", "which parameter set of the preset", "male", fill=False),
-    "forearm": Key(_choice("supinated", "pronated"), "-", "the wrist's sign convention of the preset",
+    "forearm": Key(_choice("supinated", "pronated"), "-", "which way the palm faces, the wrist's "
+                   "sign convention (ocp.model.human_rom): of the preset's wrist actuator and of "
+                   "[task] rom_deg = \"human\" alike (one setting for both; also with tau_max_Nm)",
                    "supinated", fill=False),
     "activation": Key(_choice("dynamics", "direct"), "-", "\"dynamics\": excitations are the controls, "
                       "activations follow first-order dynamics; \"direct\": activations are the "
@@ -108,6 +112,10 @@ _ACTUATORS = {
     "strength": Key(_num_table(0.0, lo_open=True), "-", "factor on both directions' isometric "
                     "torque of a joint, {elbow = 1.5} (applied after params)"),
     "a0": Key(_nums(lo=0.0), "-", "initial activations, one per activation state (default relaxed)"),
+    "joints": Key(check_joints, "per parameter", "sub-tables [actuators.joints.<joint>]: that joint's "
+                  "actuator instead, of any registered type (ocp.actuators.registry), type = "
+                  "\"PassiveJoint\" with stiffness_Nm_rad, damping_Nms_rad, rest_angle_deg (or "
+                  "_rad); keys are the type's fields with their units"),
 }
 _SEARCH = {
     "N": Key(_num(1, integer=True), "-", "mesh intervals of the search", 40),

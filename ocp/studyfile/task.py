@@ -5,7 +5,6 @@ they came from."""
 from __future__ import annotations
 
 import math
-import re
 
 import numpy as np
 
@@ -140,7 +139,11 @@ class TaskBuilder:
             if n not in (2, 3):
                 self.fail(label, "rom_deg" if "rom_deg" in t else "rom_rad",
                           "\"human\" needs a 2- or 3-segment arm")
-            rom = {j: b for j, b in zip(("elbow", "wrist"), human_rom(n)[1:])}
+            # the wrist's sign follows the one forearm setting of the file ([actuators] forearm),
+            # as the preset's wrist actuator does: supinated unless the file says pronated
+            forearm = (act_table if act_table is not None else self.data.get("actuators", {})).get(
+                "forearm", "supinated")
+            rom = {j: b for j, b in zip(("elbow", "wrist"), human_rom(n, forearm=forearm)[1:])}
         tb = _radians(t, "terminal_bounds")
         target = t.get("hand_target_m")
         if target == "reference":
@@ -162,10 +165,6 @@ class TaskBuilder:
         except (ValueError, TypeError) as exc:
             msg = str(exc)
             field = getattr(exc, "field", None)  # ocp.errors.FieldError: the StrikeProblem field
-            if field is None:
-                # TODO(remove once ocp.errors.FieldError is raised everywhere by StrikeProblem):
-                # fallback for plain ValueError/TypeError, the field read off the message's first word
-                field = re.match(r"(\w+)", msg).group(1) if re.match(r"\w+", msg) else ""
             keys = {"horizon": ("horizon_s", "horizon_ref"), "x0": ("q0_deg", "q0_rad", "qd0_deg_s",
                     "qd0_rad_s"), "rom": ("rom_deg", "rom_rad"), "terminal_bounds":
                     ("terminal_bounds_deg", "terminal_bounds_rad"), "hand_target": ("hand_target_m",),
