@@ -160,3 +160,17 @@ def test_a_sweep_resumes_in_place_and_carries_the_marker(tmp_path, capsys):
     assert json.loads((out / RESULT_MARKER).read_text())["study"] == "tinysweep"
     assert main(["sweep", str(f), "--out", str(out), "--quiet"]) == 0  # resumed: no --force needed
     assert "found on disk: 2" in (out / "report.md").read_text()
+
+
+def test_the_relaxed_elbow_example_is_solved_and_verified(tmp_path, capsys):
+    """examples/relaxed_elbow.toml (a PassiveJoint elbow from the registry) as shipped: its own
+    settings, no --quick; a few seconds."""
+    import pandas as pd
+
+    out = tmp_path / "re"
+    assert main(["run", str(ROOT / "examples" / "relaxed_elbow.toml"), "--out", str(out), "-q"]) == 0
+    row = pd.read_csv(out / "summary.csv").iloc[0]
+    assert row["status"] == "verified" and row["actuators"] == "shoulder elbow"
+    # the re-simulation of the optimum (CVODES) reaches the collocation's final speed within the
+    # verification's 1 % tolerance (it is usually far closer)
+    assert row["cm_speed_resim"] == pytest.approx(row["speed_final"], rel=0.01)
