@@ -174,3 +174,22 @@ def test_the_relaxed_elbow_example_is_solved_and_verified(tmp_path, capsys):
     # the re-simulation of the optimum (CVODES) reaches the collocation's final speed within the
     # verification's 1 % tolerance (it is usually far closer)
     assert row["cm_speed_resim"] == pytest.approx(row["speed_final"], rel=0.01)
+
+
+@pytest.mark.parametrize("script", ["paper_forward", "free_vs_optimal", "human_strike", "sweeps"])
+def test_the_study_scripts_refuse_a_folder_of_other_files_at_once(script, tmp_path):
+    """The scripts replace their own earlier results (make run) but nothing else: checked
+    before any computing (exit 2 in about the time of their imports)."""
+    import subprocess
+    import sys
+
+    from test_cli import ENV
+
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "keep.txt").write_text("mine")
+    p = subprocess.run([sys.executable, str(ROOT / "studies" / f"{script}.py"), "--quick", "--out", str(out)],
+                       capture_output=True, text=True, env=ENV, cwd=tmp_path, timeout=120)
+    assert p.returncode == 2, p.stderr
+    assert "not results of this package (keep.txt)" in p.stderr
+    assert sorted(os.listdir(out)) == ["keep.txt"] and sorted(os.listdir(tmp_path)) == ["mine"]

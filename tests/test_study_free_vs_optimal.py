@@ -129,9 +129,12 @@ def test_unwritable_out_fails_at_once_in_one_line(tmp_path):
 def test_ctrl_c_leaves_results_and_exits_130(tmp_path):
     """SIGINT in the middle of the search: one line on stderr, exit status 130, the
     previous results directory untouched, no temporary directory left behind."""
+    from ocp.io import atomic_output_dir
+
     out = tmp_path / "fvo"
-    out.mkdir()
-    (out / "keep.txt").write_text("old results")
+    # an earlier result of the study (a folder of other files is refused before any computing)
+    with atomic_output_dir(out, study="free_vs_optimal", producer="test") as tmp:
+        (tmp / "keep.txt").write_text("old results")
     proc = subprocess.Popen([sys.executable, str(ROOT / "studies" / "free_vs_optimal.py"),
                              "--quick", "--out", str(out)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, cwd=ROOT,

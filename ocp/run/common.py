@@ -18,7 +18,6 @@ __all__ = ["RunResult", "default_out", "default_workers", "write_strike_files", 
 
 
 @dataclasses.dataclass
-@dataclasses.dataclass
 class RunResult:
     """What a run wrote.
 
