@@ -10,10 +10,12 @@ offset:
   the work ``W`` of the applied moments (J);
 * **target** (the strike NLP's target parameter): hand target (2, m), the objective
   point's segment one-hot (n), its distance from that segment's proximal joint (1, m),
-  the direction of a directional speed (2);
+  the direction of a directional speed (2), the release-angle bounds ``(lo, hi)`` (2, rad);
 * **terminal rows** (the strike's terminal function): joint angles (n), segment angles (n),
   hand minus target (2), the objective point's squared speed (1) and its component
-  along the direction (1); at full reach, per segment, the cross (n) and dot (n)
+  along the direction (1), the release-angle rows (3, m/s: the cross products of the
+  directions at ``lo`` and ``hi`` with the point's velocity, its dot product with the
+  middle direction); at full reach, per segment, the cross (n) and dot (n)
   products of its direction with the target's;
 * **objective weights** of a collocation NLP (:class:`WeightLayout`): the terminal cost
   terms (for the strike: squared speed, directional speed), then the final time, the
@@ -180,17 +182,23 @@ class ChainLayout:
         return slice(3 + self.n, 5 + self.n)
 
     @property
-    def n_target(self) -> int:
-        return self.n + 5
+    def target_release(self) -> slice:
+        """The release-angle bounds ``(lo, hi)``, rad above the forward horizontal."""
+        return slice(5 + self.n, 7 + self.n)
 
-    def target_vector(self, hand, segment, distance, direction) -> np.ndarray:
+    @property
+    def n_target(self) -> int:
+        return self.n + 7
+
+    def target_vector(self, hand, segment, distance, direction, release=(0.0, 0.0)) -> np.ndarray:
         """The packed target: hand target (2, m), segment one-hot (n), distance (m),
-        direction (2)."""
+        direction (2), release-angle bounds (2, rad)."""
         v = np.empty(self.n_target)
         v[self.target_hand] = hand
         v[self.target_segment] = segment
         v[self.target_distance] = distance
         v[self.target_direction] = direction
+        v[self.target_release] = release
         return v
 
     # -- terminal rows ---------------------------------------------------------------
@@ -215,9 +223,16 @@ class ChainLayout:
         return 2 * self.n + 3
 
     @property
+    def term_release(self) -> slice:
+        """The release-angle rows, m/s: ``e(lo) x v`` (>= 0: v is counter-clockwise of lo),
+        ``v x e(hi)`` (>= 0: v is clockwise of hi), ``v . e((lo + hi) / 2)`` (>= 0: v is not
+        opposite), ``e(a) = (cos a, sin a)`` and ``v`` the objective point's velocity."""
+        return slice(2 * self.n + 4, 2 * self.n + 7)
+
+    @property
     def n_terminal(self) -> int:
         """Terminal rows without the full-reach rows."""
-        return 2 * self.n + 4
+        return 2 * self.n + 7
 
     @property
     def term_reach_cross(self) -> slice:
@@ -227,9 +242,11 @@ class ChainLayout:
     def term_reach_dot(self) -> slice:
         return slice(self.n_terminal + self.n, self.n_terminal + 2 * self.n)
 
-    def terminal_vector(self, joint_angles, segment_angles, hand, speed_sq, dir_speed) -> np.ndarray:
+    def terminal_vector(self, joint_angles, segment_angles, hand, speed_sq, dir_speed,
+                        release) -> np.ndarray:
         """Packed bounds (or values) of the terminal rows without the full-reach rows."""
         v = np.empty(self.n_terminal)
+        v[self.term_release] = release
         v[self.term_joint_angles] = joint_angles
         v[self.term_segment_angles] = segment_angles
         v[self.term_hand] = hand

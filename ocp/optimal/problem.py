@@ -41,7 +41,7 @@ DEFAULT_RATE_LIMIT = 400.0
 
 _FIELDS_HELP = ("chain, horizon, tau_max, objective, x0, rom, straight, hand_target, "
                 "regularisation, rate_limit, point, direction, final_speed, terminal_bounds, "
-                "actuators, a0")
+                "actuators, a0, release_angle")
 
 
 @dataclass(frozen=True)
@@ -103,6 +103,13 @@ class StrikeProblem:
     rate_limit : float, rad/s
         Bound on every segment's angular velocity at every mesh and collocation point
         (default :data:`DEFAULT_RATE_LIMIT`).
+    release_angle : float or (float, float), optional, rad
+        Bounds ``(lo, hi)`` on the direction of the objective point's velocity at the final
+        time (:attr:`speed_key`), ``atan2(v_y, v_x)`` above the forward horizontal, within
+        [-pi, pi] and ``hi - lo < pi``; a number: that angle exactly. Note that ``direction``
+        is not a release angle: it only says along which direction the velocity is
+        maximised, and the optimum may leave at another angle
+        (:func:`ocp.analysis.release.release_state` says at which).
 
     Raises
     ------
@@ -129,6 +136,7 @@ class StrikeProblem:
     terminal_bounds: tuple | None = None
     actuators: object = None
     a0: tuple | None = None
+    release_angle: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -153,6 +161,7 @@ class StrikeProblem:
         set_("hand_target", checks.check_hand_target(self.hand_target, ch))
         checks.check_min_time(self)
         set_("regularisation", checks.check_regularisation(self.regularisation))
+        set_("release_angle", checks.check_release_angle(self.release_angle))
 
     def __repr__(self) -> str:
         parts = [f"{self.n} segments, {self.chain.total_mass:.3g} kg"
@@ -162,7 +171,8 @@ class StrikeProblem:
         parts.append(f"tau_max={self.tau_max}" if self.actuators is None
                      else f"actuators={len(self.actuators.control_names)} controls")
         parts.append(f"objective={self.objective!r}")
-        for name in ("point", "direction", "final_speed", "rom", "terminal_bounds", "hand_target"):
+        for name in ("point", "direction", "final_speed", "release_angle", "rom", "terminal_bounds",
+                     "hand_target"):
             v = getattr(self, name)
             if v is not None:
                 parts.append(f"{name}={v!r}")
@@ -228,7 +238,7 @@ class StrikeProblem:
     @property
     def has_terminal_constraints(self) -> bool:
         return (self.straight or self.hand_target is not None or self.final_speed is not None
-                or self.terminal_bounds is not None)
+                or self.terminal_bounds is not None or self.release_angle is not None)
 
     def replace(self, **changes) -> "StrikeProblem":
         """A copy with some fields changed (validated again)."""
@@ -258,6 +268,7 @@ class StrikeProblem:
             "final_speed_m_s": self.final_speed,
             "terminal_bounds_rad": None if self.terminal_bounds is None
             else {r[0]: [r[1], r[2]] for r in self.terminal_bounds},
+            "release_angle_rad": None if self.release_angle is None else list(self.release_angle),
         }
 
     @classmethod
@@ -282,6 +293,8 @@ class StrikeProblem:
                    point=d.get("point"),
                    direction=None if d.get("direction") is None else tuple(d["direction"]),
                    final_speed=d.get("final_speed_m_s"),
+                   release_angle=None if d.get("release_angle_rad") is None
+                   else tuple(d["release_angle_rad"]),
                    terminal_bounds=None if tb is None else
                    {k: (inf(v[0], -1), inf(v[1], 1)) for k, v in tb.items()})
 
@@ -323,7 +336,10 @@ class StrikeProblem:
 
         Terminal constraint rows (see :func:`ocp.optimal.strike.strike_functions`): the joint
         angles (n), the segment angles (n), hand minus target (2), the objective point's
-        squared speed and its velocity component along ``direction``.
+        squared speed and its velocity component along ``direction``, the release-angle rows
+        (3, :attr:`~ocp.model.layout.ChainLayout.term_release`: bounded below by 0 with a
+        ``release_angle``; for an exact angle the first is an equality and the second
+        unbounded).
         """
         n = self.n
         T_lb, T_ub = self.horizon_bounds
@@ -344,6 +360,12 @@ class StrikeProblem:
                 sp2_lo = self.final_speed ** 2
             else:
                 dir_lo = self.final_speed
+        rel_lo, rel_hi = np.full(3, -np.inf), np.full(3, np.inf)
+        if self.release_angle is not None:
+            a, b = self.release_angle
+            rel_lo[:] = 0.0
+            if a == b:  # one equality row (two opposite inequalities would be degenerate)
+                rel_hi[0], rel_lo[1] = 0.0, -np.inf
         p_lo, p_hi = self.joint_bounds("path")
         lay = self.layout
         x_lb, x_ub = np.empty(lay.nx), np.empty(lay.nx)  # at every mesh and collocation point
@@ -354,8 +376,8 @@ class StrikeProblem:
             u_lb=u_lb, u_ub=u_ub, T_lb=T_lb, T_ub=T_ub,
             target=self.target_vector(),
             path_lb=p_lo, path_ub=p_hi,
-            terminal_lb=lay.terminal_vector(j_lo, seg_lo, -hand_b, sp2_lo, dir_lo),
-            terminal_ub=lay.terminal_vector(j_hi, seg_hi, hand_b, np.inf, np.inf),
+            terminal_lb=lay.terminal_vector(j_lo, seg_lo, -hand_b, sp2_lo, dir_lo, rel_lo),
+            terminal_ub=lay.terminal_vector(j_hi, seg_hi, hand_b, np.inf, np.inf, rel_hi),
             x_lb=x_lb, x_ub=x_ub)
 
     def constraint_rows(self) -> tuple[tuple[int, ...], tuple[int, ...]]:
@@ -368,13 +390,14 @@ class StrikeProblem:
 
     def target_vector(self) -> np.ndarray:
         """NLP target parameters: hand target (2), the objective point as a one-hot segment
-        (n) and a distance (1, m), and the direction (2)."""
+        (n) and a distance (1, m), the direction (2) and the release-angle bounds (2, rad)."""
         k, d = self.speed_point()
         onehot = np.zeros(self.n)
         onehot[k] = 1.0
         return self.layout.target_vector(
             np.zeros(2) if self.hand_target is None else self.hand_target, onehot, d,
-            (0.0, 0.0) if self.direction is None else self.direction)
+            (0.0, 0.0) if self.direction is None else self.direction,
+            (0.0, 0.0) if self.release_angle is None else self.release_angle)
 
     @property
     def weights(self) -> np.ndarray:

@@ -18,7 +18,7 @@ from ocp.model.conventions import joint_names
 
 __all__ = ["check_horizon", "check_limits", "check_x0", "check_rate_limit", "check_rom",
            "check_terminal_bounds", "check_point", "check_direction", "check_final_speed",
-           "check_hand_target", "check_min_time", "check_regularisation"]
+           "check_hand_target", "check_min_time", "check_regularisation", "check_release_angle"]
 
 
 def _real(value, name: str, field: str) -> float:
@@ -259,3 +259,26 @@ def check_regularisation(value) -> float:
     if reg < 0:
         raise FieldError("regularisation", f"regularisation must be >= 0 (N m)^-2, got {reg}")
     return reg
+
+
+def check_release_angle(value) -> tuple[float, float] | None:
+    """Bounds ``(lo, hi)`` on the release angle, rad above the forward horizontal (a number:
+    that angle exactly); within [-pi, pi], ``hi - lo < pi``."""
+    if value is None:
+        return None
+    what = "lo, hi in rad above the forward horizontal"
+    if np.ndim(value) == 0:
+        lo = hi = _real(value, "release_angle", "release_angle")
+    else:
+        lo, hi = _vector(value, 2, "release_angle", what)
+    if lo > hi:
+        raise FieldError("release_angle", f"release_angle: lower bound {lo} rad exceeds upper bound "
+                         f"{hi} rad")
+    if max(abs(lo), abs(hi)) > np.pi:
+        raise FieldError("release_angle", f"release_angle: bounds {(lo, hi)} are beyond pi rad: the "
+                         "release angle is in radians above the forward horizontal, within "
+                         "[-pi, pi]; did you give degrees? convert with numpy.radians")
+    if hi - lo >= np.pi:
+        raise FieldError("release_angle", f"release_angle: the range {(lo, hi)} rad spans pi or "
+                         "more; give a range narrower than pi (180 deg), or no release_angle")
+    return float(lo), float(hi)

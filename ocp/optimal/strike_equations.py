@@ -36,7 +36,8 @@ def strike_functions(n: int, actuators=None, full_reach: bool = False) -> OCPFun
       velocity component along the direction;
     * ``path(x, p)``: the joint angles ``(q_1, q_1 - q_2, ..., q_{n-1} - q_n)``;
     * ``terminal(x, p, target)``: joint angles (n), segment angles (n), hand minus target
-      (2), squared speed of the objective point and its directional component; with
+      (2), squared speed of the objective point and its directional component, the
+      release-angle rows (:attr:`~ocp.model.layout.ChainLayout.term_release`); with
       ``full_reach`` also, per segment, the cross and dot products of its direction
       ``(-cos q_i, sin q_i)`` with the hand target's direction (n + n rows: 0 and 1 when
       the segment points at the target);
@@ -44,7 +45,7 @@ def strike_functions(n: int, actuators=None, full_reach: bool = False) -> OCPFun
     * ``joint_torque(x, u, p)``: the joint torques (N m).
 
     ``target = (hand target (2), one-hot segment of the point (n), its distance from
-    that segment's proximal joint (m), direction (2))`` (see
+    that segment's proximal joint (m), direction (2), release-angle bounds (2, rad))`` (see
     :meth:`ocp.optimal.problem.StrikeProblem.target_vector`).
     """
     sym = symbolic_dynamics(n)
@@ -67,6 +68,8 @@ def strike_functions(n: int, actuators=None, full_reach: bool = False) -> OCPFun
     joints, _, _, hand, _ = sym.kinematics(q, qd, pc)
     onehot, dist = target[lay.target_segment], target[lay.target_distance]
     direction = target[lay.target_direction]
+    rel_lo, rel_hi = target[lay.target_release.start], target[lay.target_release.start + 1]
+    rel_mid = 0.5 * (rel_lo + rel_hi)
     pos = 0
     for k in range(n):
         pos += onehot[k] * (joints[:, k] + dist * ca.vertcat(-ca.cos(q[k]), ca.sin(q[k])))
@@ -75,7 +78,11 @@ def strike_functions(n: int, actuators=None, full_reach: bool = False) -> OCPFun
     # terminal cost rows (lay.cost_speed_sq, lay.cost_dir_speed)
     speed = ca.vertcat(ca.dot(vel, vel), ca.dot(vel, direction))
     # terminal rows: lay.term_joint_angles, term_segment_angles, term_hand, then the speeds
-    term = [jang, q, hand - target[lay.target_hand], speed]
+    # lay.term_release: the velocity's direction within [lo, hi] (linear in the velocity)
+    release = ca.vertcat(ca.cos(rel_lo) * vel[1] - ca.sin(rel_lo) * vel[0],
+                         ca.sin(rel_hi) * vel[0] - ca.cos(rel_hi) * vel[1],
+                         ca.cos(rel_mid) * vel[0] + ca.sin(rel_mid) * vel[1])
+    term = [jang, q, hand - target[lay.target_hand], speed, release]
     if full_reach:  # lay.term_reach_cross, lay.term_reach_dot
         h0 = lay.target_hand.start
         tx, ty = target[h0], target[h0 + 1]

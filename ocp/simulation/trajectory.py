@@ -110,18 +110,33 @@ class Trajectory:
         """Speed of the distal endpoint (hand), m/s."""
         return np.linalg.norm(self.kin["hand_vel"], axis=1)
 
-    def point_speed(self, name: str) -> np.ndarray:
-        """Speed of the chain's point mass ``name`` (a ball in the hand...), m/s, from
-        :func:`ocp.model.dynamics.point_kinematics`."""
+    def point_velocity(self, name: str) -> np.ndarray:
+        """Velocity ``(v_x, v_y)`` of a named point, (n_t, 2), m/s: ``"cm"`` (the distal
+        segment's CM, whose speed is :attr:`cm_speed`), ``"hand"`` (the distal endpoint) or a
+        point mass of the chain (a ball in the hand...), the latter from
+        :func:`ocp.model.dynamics.point_kinematics`. ``+x`` is forward, ``+y`` up."""
+        if name == "cm":
+            return np.asarray(self.kin["cm_vel"][:, -1, :], float)
+        if name == "hand":
+            return np.asarray(self.kin["hand_vel"], float)
         pms = {pm.name: pm for pm in self.chain.point_masses}
         if name not in pms:
-            raise ValueError(f"point: {name!r} is not a point mass of the chain; its point masses: "
-                             f"{sorted(pms)}")
+            raise ValueError(f"point: {name!r} is not 'cm', 'hand' or a point mass of the chain; "
+                             f"its point masses: {sorted(pms)}")
         pm, n = pms[name], self.chain.n
         f = point_kinematics(n).map(len(self.t))
         _, vel = f(self.q.T, self.qd.T, self.chain.param_vector(), point_selector(n, pm.segment),
                    pm.distance)
-        return np.linalg.norm(np.asarray(vel), axis=0)
+        return np.asarray(vel).T
+
+    def point_speed(self, name: str) -> np.ndarray:
+        """Speed of the chain's point mass ``name`` (a ball in the hand...), m/s, from
+        :func:`ocp.model.dynamics.point_kinematics`."""
+        pms = {pm.name for pm in self.chain.point_masses}
+        if name not in pms:
+            raise ValueError(f"point: {name!r} is not a point mass of the chain; its point masses: "
+                             f"{sorted(pms)}")
+        return np.linalg.norm(self.point_velocity(name), axis=1)
 
     @property
     def energy(self) -> np.ndarray:
@@ -134,7 +149,14 @@ class Trajectory:
         return self.energy - self.energy[0] - self.work
 
     def to_dataframe(self) -> pd.DataFrame:
-        """The trajectory as a frame with the contract's columns (SI units, rad)."""
+        """The trajectory as a frame with the contract's columns (SI units, rad).
+
+        Columns: :data:`CONTRACT_COLUMNS` (named after the chain's coordinates and joints),
+        ``<point>_speed`` per point mass, the :attr:`extra` columns (controls,
+        activations), then the velocity components (m/s, ``+x`` forward, ``+y`` up)
+        ``cm_vx, cm_vy`` (distal CM), ``hand_vx, hand_vy`` and ``<point>_vx, <point>_vy``
+        per point mass: the objective point of any strike is among them.
+        """
         names = list(self.chain.coordinate_names)
         cols = {"t": self.t}
         for i, nm in enumerate(names):
@@ -155,4 +177,11 @@ class Trajectory:
             key = f"{pm.name}_speed"
             cols[key if key not in cols else f"point_{key}"] = self.point_speed(pm.name)
         cols.update(self.extra)
+        # appended last (the columns above keep their order): the velocity components of
+        # every point an objective can be about -- the distal CM, the hand, each point mass
+        for key in ("cm", "hand", *(pm.name for pm in self.chain.point_masses)):
+            v = self.point_velocity(key)
+            for ax, comp in (("vx", v[:, 0]), ("vy", v[:, 1])):
+                col = f"{key}_{ax}"
+                cols[col if col not in cols else f"point_{col}"] = comp
         return pd.DataFrame(cols)

@@ -65,6 +65,10 @@ _TASK = {
                      "(normalised) instead of the speed"),
     "final_speed_m_s": Key(_num(), "m/s", "lower bound on the final speed of point (hand by default), "
                            "or on its component along direction"),
+    "release_angle_deg": Key(_num_or_pair(float("-inf")), "deg", "the objective point's velocity "
+                             "direction at the final time above the forward horizontal: a number "
+                             "(exact) or [lo, hi]" + _ANGLE_DOC),
+    "release_angle_rad": Key(_num_or_pair(float("-inf")), "rad", "as release_angle_deg, in radians"),
     "q0_deg": Key(_nums(), "deg", "initial absolute segment angles from the horizontal, proximal "
                   "first (default 45 deg, then 0)" + _ANGLE_DOC),
     "q0_rad": Key(_nums(), "rad", "as q0_deg, in radians"),
@@ -275,4 +279,4 @@ _MISSING_HINT = {
 #: Keys that are alternative forms of one setting (a scenario giving one replaces the others).
 _ALTERNATIVES = [("horizon_s", "horizon_ref"), ("q0_deg", "q0_rad"), ("qd0_deg_s", "qd0_rad_s"),
                  ("rom_deg", "rom_rad"), ("terminal_bounds_deg", "terminal_bounds_rad"),
-                 ("tau_max_Nm", "preset")]
+                 ("tau_max_Nm", "preset"), ("release_angle_deg", "release_angle_rad")]

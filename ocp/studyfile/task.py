@@ -149,7 +149,8 @@ class TaskBuilder:
                   straight=t["straight"], hand_target=None if target is None else tuple(target),
                   regularisation=t["regularisation"], rate_limit=t["rate_limit_rad_s"],
                   point=t.get("point"), direction=None if "direction" not in t else tuple(t["direction"]),
-                  final_speed=t.get("final_speed_m_s"), terminal_bounds=tb)
+                  final_speed=t.get("final_speed_m_s"), terminal_bounds=tb,
+                  release_angle=_radians(t, "release_angle"))
         src = act_table if act_table is not None else self.data.get("actuators", {})
         if act is None:
             kw["tau_max"] = self._tau_max(src, act_label)
@@ -170,7 +171,8 @@ class TaskBuilder:
                     "qd0_rad_s"), "rom": ("rom_deg", "rom_rad"), "terminal_bounds":
                     ("terminal_bounds_deg", "terminal_bounds_rad"), "hand_target": ("hand_target_m",),
                     "final_speed": ("final_speed_m_s",), "rate_limit": ("rate_limit_rad_s",),
-                    "point": ("point",), "direction": ("direction",), "objective": ("objective",)}
+                    "point": ("point",), "direction": ("direction",), "objective": ("objective",),
+                    "release_angle": ("release_angle_deg", "release_angle_rad")}
             key = next((k for k in keys.get(field, ()) if k in t), None)
             if key is not None and msg.startswith(f"{field}: "):
                 msg = msg[len(field) + 2:]  # the key names the field already
