@@ -118,6 +118,10 @@ def _check_positive(value, name: str, unit: str, upper: float | None = None):
     return v
 
 
+#: Sub-directory of a result directory holding collocation solutions (not animated by default).
+_COLLOCATION_DIR = "collocation"
+
+
 def _sources(source, select) -> tuple[list, Path | None, bool]:
     """(items to load, default output directory or file base, source is a directory)."""
     if isinstance(source, Trajectory):
@@ -135,9 +139,14 @@ def _sources(source, select) -> tuple[list, Path | None, bool]:
                 "columns t, the angles alpha, beta or q1..qn, their _dot and _ddot columns, and "
                 "hand_speed, as in results/<study>/trajectories/); pass a trajectory CSV or a study's "
                 "result directory")
-        if select is not None:
+        # the collocation solutions (collocation/<name>.csv of `ocp run`) are not animated
+        # unless asked for by path: the trajectories are their CVODES re-simulations
+        resim = [p for p in found if _COLLOCATION_DIR not in p.relative_to(path).parts[:-1]]
+        if select is None:
+            found = resim or found
+        else:
             pats = [select] if isinstance(select, str) else list(select)
-            keep = [p for p in found if any(fnmatch.fnmatch(p.stem, pat)
+            keep = [p for p in found if any((p in resim and fnmatch.fnmatch(p.stem, pat))
                                             or fnmatch.fnmatch(p.relative_to(path).as_posix(), pat)
                                             for pat in pats)]
             if not keep:
@@ -170,7 +179,10 @@ def animate(source, out=None, *, fps=None, fmt=None, duration=None, trail=True, 
         A :class:`~ocp.simulation.trajectory.Trajectory` (a simulation, a result's trajectory), a
         trajectory CSV, or a result directory of one of the studies: every trajectory
         CSV in it or below it (those with the ``t``, angle, ``_dot``, ``_ddot`` and
-        ``hand_speed`` columns; ``select`` picks some).
+        ``hand_speed`` columns; ``select`` picks some) except the collocation solutions
+        under a ``collocation/`` directory (``ocp run`` writes them beside their CVODES
+        re-simulations in ``trajectories/``, which are animated; select them by path,
+        ``select="collocation/*"``, to animate them).
     out : str or Path, optional
         A ``.gif`` / ``.mp4`` file (one trajectory only) or a directory (created if
         needed; files ``<name>.gif`` in it). Default beside the source: ``<stem>.gif``

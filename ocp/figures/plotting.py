@@ -14,7 +14,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ocp.model.conventions import torque_names
+from ocp.model.conventions import joint_names, torque_names
 from ocp.simulation.trajectory import Trajectory
 
 __all__ = ["stick_figure", "paper_fig3", "joint_angle_long", "overlay_histories",
@@ -47,6 +47,35 @@ def _joint_angles_deg(tr: Trajectory) -> np.ndarray:
 def _joint_label(names, j: int) -> str:
     """``180 - (q_{j-1} - q_j)`` in coordinate names, j = 2..n (1-based)."""
     return f"180 - ({names[j - 2]} - {names[j - 1]})"
+
+
+def _flexion_deg(tr: Trajectory) -> np.ndarray:
+    """Joint flexion ``degrees(q_{j-1} - q_j)`` for joints j = 2..n, shape (n_t, n - 1): the
+    convention of the ranges of motion (0 = straight, > 0 flexed)."""
+    return np.degrees(tr.q[:, :-1] - tr.q[:, 1:])
+
+
+def _rom_limits(rom, trajs: dict) -> dict:
+    """Joint name -> sorted distinct ``(lo, hi)`` (rad) of the ranges of motion: ``rom`` is
+    one range in :attr:`ocp.optimal.problem.StrikeProblem.rom`'s canonical form
+    ``((joint, lo, hi), ...)`` for every strike, or a mapping strike name -> such a range."""
+    if rom is None:
+        return {}
+    per = rom if isinstance(rom, dict) else {name: rom for name in trajs}
+    out: dict = {}
+    for name, rows in per.items():
+        if name in trajs:
+            for joint, lo, hi in rows or ():
+                out.setdefault(joint, set()).add((float(lo), float(hi)))
+    return {k: sorted(v) for k, v in out.items()}
+
+
+def _draw_limits(ax, limits, scale, label):
+    for k, (lo, hi) in enumerate(limits):
+        for b in (lo, hi):
+            if np.isfinite(b):
+                ax.axhline(scale * b, color="tab:red", ls="--", lw=1.0, alpha=0.8,
+                           label=label if k == 0 and b == lo else None)
 
 
 def _segment_panels(tr: Trajectory):
@@ -165,13 +194,18 @@ def joint_angle_long(traj: Trajectory, extrema, title: str):
     return fig
 
 
-def overlay_histories(trajs: dict, reference: str, title: str):
-    """Time histories of several strikes: angles, angular velocities, joint angles,
-    joint torques and distal CM speed; ``reference`` drawn in black.
+def overlay_histories(trajs: dict, reference: str, title: str, rom=None):
+    """Time histories of several strikes: angles, angular velocities, joint flexion and
+    distal CM speed; ``reference`` drawn in black.
 
     Three rows of ``n`` panels: each segment's angle (rad), each segment's angular
-    velocity (rad/s), then each joint angle ``180 - (q_{j-1} - q_j)`` (deg, j = 2..n)
-    and the distal CM speed (m/s). All trajectories must have the same ``n``.
+    velocity (rad/s), then each joint's flexion ``q_{j-1} - q_j`` in degrees (j = 2..n,
+    named elbow, wrist...; 0 = straight, > 0 flexed: the convention of the ranges of
+    motion) and the distal CM speed (m/s). All trajectories must have the same ``n``.
+
+    ``rom``: the ranges of motion to draw as dashed limits, rad, in the canonical form of
+    :attr:`ocp.optimal.problem.StrikeProblem.rom` (one for every strike, or a mapping strike
+    name -> range); the shoulder's, an absolute angle, on the ``q1`` panel.
     """
     n = _common_n(trajs)
     first = next(iter(trajs.values()))
@@ -185,11 +219,11 @@ def overlay_histories(trajs: dict, reference: str, title: str):
     for i, nm in enumerate(names):
         panels.append((axs[1, i], lambda tr, i=i: tr.qd[:, i], f"{nm}' (rad/s)",
                        titles[i][1]))
+    joints = joint_names(n)
     for j in range(2, n + 1):
-        ttl = ("elbow angle (180 = straight)" if n == 2 else
-               f"joint {j} angle, {_joint_label(names, j)} (180 = straight)")
-        panels.append((axs[2, j - 2], lambda tr, j=j: _joint_angles_deg(tr)[:, j - 2],
-                       "joint angle (deg)", ttl))
+        ttl = f"{joints[j - 1]} flexion {names[j - 2]} - {names[j - 1]} (0 = straight, > 0 flexed)"
+        panels.append((axs[2, j - 2], lambda tr, j=j: _flexion_deg(tr)[:, j - 2],
+                       f"{joints[j - 1]} flexion (deg, 0 = straight)", ttl))
     panels.append((axs[2, n - 1], lambda tr: tr.cm_speed, "speed (m/s)", "distal CM speed"))
     for ax, f, ylab, ttl in panels:
         for name, tr in trajs.items():
@@ -198,8 +232,14 @@ def overlay_histories(trajs: dict, reference: str, title: str):
         ax.set_ylabel(ylab)
         ax.set_title(ttl)
         ax.grid(alpha=0.3)
+    limits = _rom_limits(rom, trajs)
     for j in range(n - 1):
-        axs[2, j].axhline(180, color="0.5", ls="--", lw=0.8)
+        axs[2, j].axhline(0, color="0.5", ls=":", lw=0.8)
+        _draw_limits(axs[2, j], limits.get(joints[j + 1], ()), 180 / np.pi, "range of motion")
+    _draw_limits(axs[0, 0], limits.get(joints[0], ()), 1.0, "shoulder range of motion")
+    for ax in axs[2, :n - 1]:
+        if limits:
+            ax.legend(fontsize=7, loc="best")
     for ax in axs[2]:
         ax.set_xlabel("t (s)")
     axs[0, 0].legend(fontsize=7, loc="best")
@@ -230,16 +270,21 @@ def torque_histories(trajs: dict, reference: str, title: str):
     return fig
 
 
-def stick_figures_side_by_side(trajs: dict, n_frames: int = 15):
+def stick_figures_side_by_side(trajs: dict, n_frames: int = 15, labels: dict | None = None):
     """One stick-figure sequence per strike (every segment of each chain), side by side,
-    equal axes in m."""
+    equal axes in m scaled to the longest chain's reach.
+
+    ``labels``: strike name -> the text of its objective and value for the panel's title
+    (e.g. ``"ball speed 9.41 m/s"``, :func:`ocp.figures.strike_plots.objective_label`);
+    default (and for strikes not in it) the distal CM speed at the final time.
+    """
     k = len(trajs)
     cols = min(k, 4)
     rows = int(np.ceil(k / cols))
     fig, axs = plt.subplots(rows, cols, figsize=(4.2 * cols, 4.0 * rows), squeeze=False)
-    # equal limits on every panel: 2.2 m (the paper's 2 m arm with a margin), or 1.1 x the
-    # longest chain's reach when that is longer
-    lim = max([2.2] + [1.1 * float(np.sum(tr.chain.lengths)) for tr in trajs.values()])
+    # equal limits on every panel: 1.1 x the longest chain's reach
+    lim = max(1.1 * float(np.sum(tr.chain.lengths)) for tr in trajs.values())
+    labels = labels or {}
     for ax, (name, tr) in zip(axs.flat, trajs.items()):
         idx = np.linspace(0, len(tr.t) - 1, n_frames).round().astype(int)
         cmap = plt.get_cmap("viridis")
@@ -253,7 +298,8 @@ def stick_figures_side_by_side(trajs: dict, n_frames: int = 15):
         ax.set_aspect("equal")
         ax.set_xlim(-lim, lim)
         ax.set_ylim(-lim, lim)
-        ax.set_title(f"{name}\n{tr.cm_speed[-1]:.2f} m/s at t = {tr.t[-1]:.3f} s", fontsize=9)
+        what = labels.get(name, f"distal CM speed {tr.cm_speed[-1]:.2f} m/s")
+        ax.set_title(f"{name}\n{what}\nat t = {tr.t[-1]:.3f} s", fontsize=9)
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
         ax.grid(alpha=0.3)

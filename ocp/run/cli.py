@@ -308,8 +308,9 @@ def _cmd_animate(args) -> int:
     except (ValueError, FileNotFoundError, RuntimeError) as exc:
         msg = str(exc)
         raise StudyError(msg if msg.startswith(str(src)) else f"{src}: {msg}") from None
-    for p in paths:
-        print(p)
+    if args.quiet:  # otherwise animate() has listed each file it wrote (standard error)
+        for p in paths:
+            print(p)
     return EXIT_OK
 
 

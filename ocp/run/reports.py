@@ -40,6 +40,22 @@ def _sensitivity_lines(sens, skipped, top=5) -> list[str]:
     return L
 
 
+def _release_lines(table) -> list[str]:
+    """The release table: each strike's objective point at the final time."""
+    if "release_speed_m_s" not in table.columns:
+        return []
+    rows = table[table["kind"] != "reference"]
+    L = ["", "Release: the objective point at the final time in the CVODES re-simulation "
+         "(`release_*` columns of `summary.csv`); angle of its velocity above the forward "
+         "horizontal, height above the shoulder.", "",
+         "| strike | point | speed (m/s) | angle (deg) | height (m) | v_x, v_y (m/s) |",
+         "|---|---|---|---|---|---|"]
+    L += [f"| {r['scenario']} | {r['release_point']} | {r['release_speed_m_s']:.3f} | "
+          f"{r['release_angle_deg']:.1f} | {r['release_height_m']:.3f} | "
+          f"{r['release_vx_m_s']:.3f}, {r['release_vy_m_s']:.3f} |" for _, r in rows.iterrows()]
+    return L
+
+
 def strikes_report(path, study, table, search, quick, verify, results=None, sens=None, skipped=None):
     gain = next((c for c in table.columns if c.startswith("gain_vs_")), None)
     L = [f"# {study.name}", ""]
@@ -67,6 +83,7 @@ def strikes_report(path, study, table, search, quick, verify, results=None, sens
                  + (f" {r[gain]:+.1f} % |" if gain else "")
                  + f" {r['status']} | {r['resim_rel_error']:.1e} | {r['mesh_intervals']} | "
                  f"{r['starts_converged']}/{r['starts']} |")
+    L += _release_lines(table)
     bad = table[(table["kind"] != "reference") & ~table["success"].astype(bool)]
     L += ["", "Every optimum is verified." if bad.empty else
           "NOT VERIFIED: " + "; ".join(f"{r['scenario']} ({r['status']}: {r['message']})"
@@ -87,6 +104,10 @@ def strikes_report(path, study, table, search, quick, verify, results=None, sens
     if o["sensitivities"] and sens:
         L.append("- `sensitivities/<name>.csv`: derivative and elasticity of each optimum with "
                  "respect to every parameter")
+    if o["plots"]:
+        L.append("- `histories.png` (angles, rates, joint flexion against the ranges of motion, "
+                 "distal CM speed), `torques.png`, `sticks.png` (titled with each objective's "
+                 "value); with muscle-like actuators `controls.png` (excitations and activations)")
     if o["animation"]:
         L.append("- `animations/<name>.gif`: an animation of each trajectory")
     path.write_text("\n".join(L) + "\n")

@@ -101,10 +101,28 @@ def solve_strikes(ocp, problems: dict, order: list, warm_from: dict, down_from: 
     return results, seeds
 
 
+#: summary.csv's release columns (m/s, deg, m): the objective point at the final time
+RELEASE_COLUMNS = ("release_point", "release_speed_m_s", "release_angle_deg", "release_height_m",
+                   "release_vx_m_s", "release_vy_m_s")
+
+
+def _release(r) -> dict:
+    """The objective point's release state (:func:`ocp.analysis.release.release_state`, of
+    the re-simulation when there is one), NaN without a trajectory."""
+    from ocp.analysis.release import release_state
+
+    if r.trajectory is None and r.resim is None:
+        return {k: (r.problem.speed_key if k == "release_point" else float("nan"))
+                for k in RELEASE_COLUMNS}
+    d = release_state(r).to_dict()
+    return {k: d[k] for k in RELEASE_COLUMNS}
+
+
 def _row(name, kind, r, ref_speed):
     row = {"scenario": name, "kind": kind, **r.to_row()}
     row["gain_vs_reference_pct"] = (100 * (r.cm_speed_final / ref_speed - 1)
                                     if ref_speed else float("nan"))
+    row.update(_release(r))  # appended after the existing columns
     return row
 
 
@@ -189,6 +207,7 @@ def run_strikes(study: Study, out: Path, *, quick, workers, progress, say, **_):
 def _write_strikes(study, out, quick, table, results, trajs, sens, sens_skipped, seeds, search, ocp,
                    verify, workers, say):
     from ocp.figures.plotting import overlay_histories, speed_bars, stick_figures_side_by_side, torque_histories
+    from ocp.figures.strike_plots import actuator_generators, controls_figure, objective_label
 
     o = study.data["outputs"]
     ref = study.reference()
@@ -204,11 +223,18 @@ def _write_strikes(study, out, quick, table, results, trajs, sens, sens_skipped,
         if o["plots"] and trajs:
             dpi = _dpi(study, quick)
             refname = ref.name if ref is not None else next(iter(trajs))
-            _savefig(overlay_histories(trajs, refname, f"{study.name}: time histories"),
+            roms = {nm: r.problem.rom for nm, r in results.items() if r.problem.rom}
+            _savefig(overlay_histories(trajs, refname, f"{study.name}: time histories", rom=roms),
                      tmp / "histories.png", dpi)
             _savefig(torque_histories(trajs, refname, f"{study.name}: joint torques"),
                      tmp / "torques.png", dpi)
-            _savefig(stick_figures_side_by_side(dict(list(trajs.items())[:8])), tmp / "sticks.png", dpi)
+            labels = {nm: objective_label(r) for nm, r in results.items()}
+            _savefig(stick_figures_side_by_side(dict(list(trajs.items())[:8]), labels=labels),
+                     tmp / "sticks.png", dpi)
+            actuated = {nm: tr for nm, tr in trajs.items() if actuator_generators(tr)}
+            if actuated:
+                _savefig(controls_figure(actuated, f"{study.name}: excitations and activations"),
+                         tmp / "controls.png", dpi)
             if ref is not None and len(table) > 1:
                 _savefig(speed_bars(list(table["scenario"]), list(table["cm_speed_final"]),
                                     float(ref.sim.cm_speed[-1]), f"{study.name}: distal CM speed at "
@@ -225,7 +251,8 @@ def _write_strikes(study, out, quick, table, results, trajs, sens, sens_skipped,
             "reference": None if ref is None else {"name": ref.name, "t_ref_s": ref.t_ref,
                                                    "hand_m": list(ref.hand)},
             "results": {nm: {"problem": r.problem, "status": r.status, "message": r.message,
-                             "speed_final": r.speed_final, "verification": r.verification,
+                             "speed_final": r.speed_final, "release": _release(r),
+                             "verification": r.verification,
                              "search": r.search, "settings": r.settings} for nm, r in results.items()},
             "sensitivities": None if not o["sensitivities"] else {
                 "computed": {nm: {"file": f"sensitivities/{nm}.csv", "of": df.attrs.get("of"),
