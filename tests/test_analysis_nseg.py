@@ -650,14 +650,16 @@ def test_plots_three_segments(trajs3):
         ylabels = [ax.get_ylabel() for ax in fig.axes]
         assert ylabels[:6] == ["q1 (rad)", "q2 (rad)", "q3 (rad)",
                                "q1' (rad/s)", "q2' (rad/s)", "q3' (rad/s)"]
-        assert ylabels[6:] == ["joint angle (deg)"] * 2 + ["speed (m/s)"]
+        # joints by name, flexion in the ranges of motion's convention (0 = straight)
+        assert ylabels[6:] == ["elbow flexion, 0 = straight (deg)",
+                               "wrist flexion, 0 = straight (deg)", "speed (m/s)"]
         for ax in fig.axes:
             assert len(ax.lines) >= len(trajs3)
-        # the joint 3 panel draws joint 3's angle, not the elbow-of-the-arm's formula twice
+        # the wrist panel draws the wrist's flexion, not the elbow-of-the-arm's formula twice
         np.testing.assert_allclose(fig.axes[7].lines[0].get_ydata(),
-                                   180 - np.degrees(tr.q[:, 1] - tr.q[:, 2]))
+                                   np.degrees(tr.q[:, 1] - tr.q[:, 2]))
         np.testing.assert_allclose(fig.axes[6].lines[0].get_ydata(),
-                                   180 - np.degrees(tr.q[:, 0] - tr.q[:, 1]))
+                                   np.degrees(tr.q[:, 0] - tr.q[:, 1]))
 
         fig = plotting.torque_histories(trajs3, "driven", "torques")
         _assert_units(fig)

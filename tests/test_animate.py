@@ -346,3 +346,34 @@ def test_failing_ffmpeg_leaves_no_file(strike, tmp_path, monkeypatch):
     with pytest.raises(RuntimeError, match="ffmpeg failed writing .*Unknown encoder libx264"):
         animate(strike, tmp_path / "out" / "a.mp4", fps=10, duration=0.2, size=SIZE, progress=False)
     assert list((tmp_path / "out").iterdir()) == []
+
+
+def test_a_run_directory_animates_the_resimulations_only_and_lists_once(tmp_path, capsys):
+    """`ocp run` writes each strike twice, collocation/<name>.csv and its CVODES
+    re-simulation trajectories/<name>.csv: only the latter is animated (one file per strike,
+    named after it); the collocation one only when selected by path. The command line lists
+    each file once: on standard error as it is written, or only on standard output with
+    --quiet."""
+    from ocp.run.cli import main
+
+    arm = paper_arm()
+    t = np.linspace(0.0, 0.2, 21)
+    res = tmp_path / "run"
+    write_result_dir(res, arm, {"strike": simulate(arm, t, [30.0, 5.0], [np.pi / 4, 0.0])})
+    (res / "collocation").mkdir()
+    (res / "trajectories" / "strike.csv").replace(res / "collocation" / "strike.csv")
+    write_result_dir(tmp_path / "tmp", arm, {"strike": simulate(arm, t, [30.0, 5.0], [np.pi / 4, 0.0])})
+    (tmp_path / "tmp" / "trajectories" / "strike.csv").replace(res / "trajectories" / "strike.csv")
+    out = animate(res, tmp_path / "a", fps=10, duration=0.2, size=SIZE, progress=False)
+    assert out == [tmp_path / "a" / "strike.gif"]
+    out = animate(res, tmp_path / "b", fps=10, duration=0.2, size=SIZE, progress=False,
+                  select="collocation/*")
+    assert out == [tmp_path / "b" / "strike.gif"]
+    args = ["animate", str(res), "--out", str(tmp_path / "c"), "--fps", "10", "--duration", "0.2"]
+    assert main(args) == 0
+    cap = capsys.readouterr()
+    listed = (cap.out + cap.err).count("strike.gif")
+    assert listed == 1 and "collocation" not in cap.out + cap.err, cap
+    assert main(args + ["--quiet"]) == 0
+    cap = capsys.readouterr()
+    assert cap.out.split() == [str(tmp_path / "c" / "strike.gif")]

@@ -228,3 +228,39 @@ def test_family_down_pass_in_the_pool_equals_serial(small):
         assert par[n].cm_speed_final == serial[n].cm_speed_final, n
         assert par[n].starts["kind"].tolist() == serial[n].starts["kind"].tolist(), n
         assert par[n].search.chosen_start == serial[n].search.chosen_start, n
+
+
+def test_starts_moved_by_refinement_counts_every_change_on_refinement():
+    """On a 6-interval mesh both verified candidates are refined: one from 26.377 to 26.190
+    m/s (0.7 %, which the former 1 % rule did not count), one from 25.9 to 30.8 m/s. Both
+    moved: their objective changed by more than MOVED_RTOL (1e-4) relative when the mesh
+    was refined; the count, the flags and the message agree."""
+    from ocp.optimal.search import MOVED_RTOL
+
+    r = multistart(StrikeOCP(N=6), StrikeProblem(paper_arm(), horizon=T, tau_max=(30, 15)),
+                   n_starts=4, seed=1, n_verify=2, progress=False)
+    cands = r.search.candidates
+    for c in cands:
+        change = abs(c["speed"] - c["speed_unverified"]) / abs(c["speed_unverified"])
+        assert c["moved"] == (c["N"] != 6 and change > MOVED_RTOL), c
+    assert r.search.moved == sum(c["moved"] for c in cands) == 2
+    small_moves = [c for c in cands if c["moved"]
+                   and abs(c["speed"] - c["speed_unverified"]) < 0.01 * abs(c["speed"])]
+    assert small_moves                      # a move below 1 % is counted
+    assert r.to_row()["starts_moved_by_refinement"] == 2
+    assert "moved when its mesh was refined" in r.search.message
+
+
+def test_moved_by_refinement_definition(free_elbow):
+    """Same mesh: not moved whatever the value; another mesh: moved above 1e-4 relative."""
+    from ocp.optimal.search import moved_by_refinement
+
+    r = free_elbow
+    same = dataclasses.replace(r, speed_final=r.speed_final * 1.01)
+    assert not moved_by_refinement(r, same)
+    finer = dataclasses.replace(r, N=2 * r.N, speed_final=r.speed_final * (1 + 2e-4))
+    assert moved_by_refinement(r, finer)
+    assert not moved_by_refinement(r, dataclasses.replace(finer, speed_final=r.speed_final * (1 + 5e-5)))
+    t = dataclasses.replace(r, problem=r.problem.replace(horizon=(0.2, 0.5), objective="min_time",
+                                                         final_speed=5.0))
+    assert moved_by_refinement(t, dataclasses.replace(t, N=2 * r.N, horizon=t.horizon * 1.001))

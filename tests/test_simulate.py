@@ -153,7 +153,8 @@ def test_dataframe_columns(paper_run):
     from ocp.simulation.trajectory import CONTRACT_COLUMNS
 
     df = paper_run.to_dataframe()
-    assert list(df.columns) == CONTRACT_COLUMNS
+    # the contract's columns in order, then the velocity components (appended, m/s)
+    assert list(df.columns) == CONTRACT_COLUMNS + ["cm_vx", "cm_vy", "hand_vx", "hand_vy"]
     assert len(df) == 1001
     assert df["joint_angle_deg"].iloc[0] == pytest.approx(180 - 45)
 

@@ -49,7 +49,7 @@ def test_trajectory_and_interaction_files(out):
     names = [s.name for s in canonical_scenarios()]
     for name in names:
         tr = pd.read_csv(out / "trajectories" / f"{name}.csv")
-        assert list(tr.columns) == CONTRACT_COLUMNS
+        assert list(tr.columns) == CONTRACT_COLUMNS + ["cm_vx", "cm_vy", "hand_vx", "hand_vy"]
         assert np.all(np.diff(tr["t"]) > 0)
         en = pd.read_csv(out / "energy" / f"{name}.csv")
         assert {"power_shoulder", "power_elbow", "power_transfer_to_forearm"} <= set(en.columns)

@@ -34,7 +34,7 @@ def test_every_output_written(out):
 
 def test_trajectory_schema_and_invariants(out):
     df = pd.read_csv(out / "trajectory.csv")
-    assert list(df.columns) == CONTRACT_COLUMNS
+    assert list(df.columns) == CONTRACT_COLUMNS + ["cm_vx", "cm_vy", "hand_vx", "hand_vy"]
     assert len(df) >= 1001 and df["t"].iloc[-1] == pytest.approx(1.0)
     assert np.all(np.diff(df["t"]) > 0)
     # work-energy balance, relative to the work done (1e-7: integrator at rtol 1e-10)

@@ -223,7 +223,7 @@ def overlay_histories(trajs: dict, reference: str, title: str, rom=None):
     for j in range(2, n + 1):
         ttl = f"{joints[j - 1]} flexion {names[j - 2]} - {names[j - 1]} (0 = straight, > 0 flexed)"
         panels.append((axs[2, j - 2], lambda tr, j=j: _flexion_deg(tr)[:, j - 2],
-                       f"{joints[j - 1]} flexion (deg, 0 = straight)", ttl))
+                       f"{joints[j - 1]} flexion, 0 = straight (deg)", ttl))
     panels.append((axs[2, n - 1], lambda tr: tr.cm_speed, "speed (m/s)", "distal CM speed"))
     for ax, f, ylab, ttl in panels:
         for name, tr in trajs.items():

@@ -109,12 +109,15 @@ class SearchSummary:
     candidates : tuple of dict
         Every verified candidate: ``start``, ``kind``, ``speed_unverified`` (m/s, the
         collocation value on the search mesh), ``status``, ``speed`` (m/s after
-        refinement), ``resim_rel_error``, ``N``.
+        refinement), ``resim_rel_error``, ``state_rel_dev``, ``N``, ``moved`` (bool).
     rejected : int
         Candidates that failed verification (discretisation artefacts).
     moved : int
-        Verified candidates whose speed changed by more than 1 % when their mesh was
-        refined (the search-mesh value was an artefact; the refined optimum is real).
+        Candidates (verified or not) whose mesh was refined and whose objective value
+        (final speed, final time for ``"min_time"``, cost for ``"min_effort"``) changed
+        on refinement by more than :data:`ocp.optimal.search.MOVED_RTOL` (1e-4) relative
+        (:func:`ocp.optimal.search.moved_by_refinement`): the search mesh's value (the
+        progress bar's "best converged") was not the refined optimum's.
     distinct_optima : tuple of float
         Distinct converged speeds, m/s, descending (merged within 0.1 %).
     first_start_speed : float

@@ -37,7 +37,7 @@ from ocp.optimal.results import SearchSummary, StrikeResult
 from ocp.optimal.strike import StrikeOCP, VerifyOptions
 
 __all__ = ["torque_profiles", "multistart", "distinct_optima", "Progress", "WorkerPool",
-           "seed_sequence", "screen"]
+           "seed_sequence", "screen", "moved_by_refinement", "MOVED_RTOL"]
 
 STRATEGY = ("seeded multi-start: free-strike profile, bang-bang (0-3 switches), random piecewise "
             "levels (2-6), screened profiles, warm starts from neighbouring solutions")
@@ -233,7 +233,8 @@ def multistart(ocp: StrikeOCP, problem: StrikeProblem, *, n_starts: int = 24, se
         cands.append(dict(start=i, kind=guesses[i][0], speed_unverified=r.speed_final,
                           status=v.status, speed=v.speed_final,
                           resim_rel_error=v.verification.resim_rel_error,
-                          state_rel_dev=v.verification.state_rel_dev, N=v.N))
+                          state_rel_dev=v.verification.state_rel_dev, N=v.N,
+                          moved=moved_by_refinement(r, v)))
         if v.success:
             if chosen is None or v.cost < chosen.cost:
                 chosen, chosen_i = v, i
@@ -246,8 +247,7 @@ def multistart(ocp: StrikeOCP, problem: StrikeProblem, *, n_starts: int = 24, se
     summary = dict(strategy=STRATEGY, n_starts=len(table), starts_converged=n_conv,
                    seed=_seed_record(ss), n_verify=n_verify, verifications=tried,
                    candidates=tuple(cands), rejected=rejected,
-                   moved=sum(1 for c in cands if c["status"] == "verified"
-                             and abs(c["speed"] - c["speed_unverified"]) > 0.01 * abs(c["speed"])),
+                   moved=sum(1 for c in cands if c["moved"]),
                    distinct_optima=tuple(distinct_optima(table.loc[table["converged"], "speed"])),
                    first_start_speed=float(first["speed"]) if first["converged"] else float("nan"),
                    first_start_converged=bool(first["converged"]))
@@ -255,11 +255,10 @@ def multistart(ocp: StrikeOCP, problem: StrikeProblem, *, n_starts: int = 24, se
     rej_txt = "; ".join(f"{c['speed_unverified']:.3f} m/s from start {c['start']} rejected "
                         f"(re-simulation error {c['resim_rel_error']:.1%}, state deviation "
                         f"{c['state_rel_dev']:.1%} at N = {c['N']})" for c in rej)
-    moved = [c for c in cands if c["status"] == "verified"
-             and abs(c["speed"] - c["speed_unverified"]) > 0.01 * abs(c["speed"])]
-    moved_txt = "; ".join(f"{c['speed_unverified']:.3f} m/s from start {c['start']} was a "
-                          f"discretisation artefact of the search mesh: refined to N = {c['N']} it "
-                          f"became {c['speed']:.3f} m/s" for c in moved)
+    moved = [c for c in cands if c["moved"]]
+    moved_txt = "; ".join(f"{c['speed_unverified']:.3f} m/s from start {c['start']} moved when "
+                          f"its mesh was refined to N = {c['N']}: {c['speed']:.3f} m/s"
+                          for c in moved)
     if chosen is not None:
         msg = (f"best verified optimum {chosen.speed_final:.3f} m/s from start {chosen_i} "
                f"({guesses[chosen_i][0]}); {n_conv}/{len(table)} starts converged, "
@@ -284,6 +283,36 @@ def multistart(ocp: StrikeOCP, problem: StrikeProblem, *, n_starts: int = 24, se
     bar.note(("verified " if chosen is not None else "") + msg)
     return dataclasses.replace(out, search=search, starts=table,
                                message=f"{out.message} [search: {msg}]")
+
+
+#: Relative change of a start's objective on mesh refinement above which it counts as
+#: moved (:attr:`~ocp.optimal.results.SearchSummary.moved`): 1e-4, far above IPOPT's
+#: convergence tolerance (a re-solve on the same mesh reproduces the value to ~1e-8) and
+#: far below the verification tolerance (1e-2), so every change refinement makes counts.
+MOVED_RTOL = 1e-4
+
+
+def _objective_value(res: StrikeResult) -> float:
+    """The value the problem optimises: the final time for ``"min_time"``, the NLP cost
+    for ``"min_effort"``, else the final (directional) speed, m/s."""
+    obj = res.problem.objective
+    if obj == "min_time":
+        return float(res.horizon)
+    if obj == "min_effort":
+        return float(res.cost)
+    return float(res.speed_final)
+
+
+def moved_by_refinement(before: StrikeResult, after: StrikeResult,
+                        rtol: float = MOVED_RTOL) -> bool:
+    """Whether refinement changed a start's optimum: ``after`` is on another mesh than
+    ``before`` and its objective value differs by more than ``rtol`` relative."""
+    if after.N == before.N:
+        return False
+    a, b = _objective_value(before), _objective_value(after)
+    if not (np.isfinite(a) and np.isfinite(b)):
+        return False
+    return abs(b - a) > rtol * max(abs(a), abs(b), 1e-12)
 
 
 def _empty_result(ocp: StrikeOCP, problem: StrikeProblem, msg: str) -> StrikeResult:
