@@ -82,10 +82,11 @@ def _throw(**kw):
 
 
 def test_a_release_angle_constraint_makes_the_ball_leave_at_that_angle():
-    """Without it, maximising the velocity along 20 deg leaves at another angle (2.2 deg
+    """Without it, maximising the velocity along 20 deg leaves at another angle (3.0 deg
     measured); with ``release_angle = 20 deg`` the collocation solution leaves at 20 deg
-    within 1e-6 deg (IPOPT's constraint tolerance 1e-8 m/s on a ~20 m/s velocity) and the
-    CVODES re-simulation within 0.01 deg (8e-5 deg measured: its state deviation is 3e-5)."""
+    within 1e-6 deg (IPOPT's constraint tolerance 1e-8 m/s on a ~20 m/s velocity; 1e-11 deg
+    measured) and the CVODES re-simulation within 0.01 deg (4e-4 deg measured, its state
+    deviation 2.6e-4)."""
     a = np.radians(20.0)
     ocp = StrikeOCP(N=30)
     free = ocp.solve(_throw(direction=(np.cos(a), np.sin(a))))
