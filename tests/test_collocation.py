@@ -128,7 +128,7 @@ def test_assembled_derivatives_equal_symbolic(roots, control, free):
         w[A.layout.slices["T"]] = 0.4
     P = A.plan.pack({"x0": [0.7, 0.1, 0.0, 0.0], "p": paper_arm().param_vector(),
                      "weights": [-1e-2, -1e-1, 1.0, 1e-2, 1e-3],
-                     "target": [1.0, 0.5, 0.0, 1.0, 0.8, 0.6, 0.8],
+                     "target": [1.0, 0.5, 0.0, 1.0, 0.8, 0.6, 0.8, 0.2, 0.6],
                      **({} if free else {"T": 0.356})})
     lam_g = rng.normal(size=A.g_layout.size)
     ga = A.solver.get_function("nlp_grad_f")(w, P)[1]
@@ -159,7 +159,7 @@ def _random_point(nlp, free, rng):
         w[nlp.layout.slices["T"]] = 0.4
     P = nlp.plan.pack({"x0": [0.7, 0.1, 0.0, 0.0], "p": paper_arm().param_vector(),
                        "weights": [-1e-2, -1e-1, 1.0, 1e-2, 1e-3],
-                       "target": [1.0, 0.5, 0.0, 1.0, 0.8, 0.6, 0.8],
+                       "target": [1.0, 0.5, 0.0, 1.0, 0.8, 0.6, 0.8, 0.2, 0.6],
                        **({} if free else {"T": 0.356})})
     return w, P, rng.normal(size=nlp.g_layout.size)
 
