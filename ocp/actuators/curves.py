@@ -15,13 +15,24 @@ import numpy as np
 __all__ = [
     "FV_SMOOTHING", "FV_MAX_ERROR", "TAU_ACT", "TAU_DEACT", "ACT_SMOOTHING",
     "force_velocity", "force_velocity_sharp", "torque_angle", "activation_rate",
-    "force_velocity_function", "activation_function", "fv_max_error",
+    "force_velocity_function", "activation_function", "fv_max_error", "force_velocity_exact",
+    "fv_error_bound", "default_smoothing", "FV_TARGET_ERROR",
 ]
 
-#: Default smoothing width of f_v, as a fraction of w_max (and in units of f_v at the w_max corner).
+#: Largest smoothing width of f_v, as a fraction of w_max: the corner at w_max is rounded by about
+#: ``FV_SMOOTHING ln 2`` = 0.0069. It is the default only where it keeps the error within
+#: :data:`FV_TARGET_ERROR` (a plateau well above 1); :func:`default_smoothing` gives the default of
+#: every other curve.
 FV_SMOOTHING = 0.01
-#: Stated bound on max_w |f_v(w) - f_v_sharp(w)| for FV_SMOOTHING (computed by fv_max_error).
-FV_MAX_ERROR = 0.0070
+#: Bound on ``max_w |f_v(w) - f_v_sharp(w)|`` (units of tau_iso) that the *default* smoothing
+#: (:func:`default_smoothing`) keeps, whatever the curve's shape: 0.0025, so that the optimum's
+#: objective moves by well under 0.1 % (measured in docs/actuators.md) against the 1 % verification
+#: tolerance. A smoothing given explicitly has the error :func:`fv_max_error` (or the quick
+#: :func:`fv_error_bound`) says, which for a plateau near 1 is up to ``(1 + G) smoothing ln 2``.
+FV_TARGET_ERROR = 0.0025
+#: Deprecated name of FV_TARGET_ERROR: the error of every generator built with the default smoothing
+#: is within it. (It was the error of FV_SMOOTHING, which holds only for a plateau well above 1.)
+FV_MAX_ERROR = FV_TARGET_ERROR
 #: Default activation / deactivation time constants, s (OpenSim's DeGrooteFregly2016Muscle defaults).
 TAU_ACT = 0.015
 TAU_DEACT = 0.060
@@ -73,6 +84,22 @@ def force_velocity_sharp(w, w_max, G, f_ecc, k=1.0):
     return np.where(x < 0, ecc, np.where(x <= 1.0, conc, 0.0))
 
 
+def force_velocity_exact(w, w_max, G, f_ecc, k=1.0):
+    """The sharp curve :func:`force_velocity_sharp` as a CasADi expression (SX, MX, DM or float):
+    what the exact-curve re-simulation of a verification integrates (not for an NLP: its
+    derivatives jump at ``w = 0`` (the second) and at ``w = w_max`` (the first)).
+
+    ``(1 - x_c) / (1 + G x_c) + A y / (A + y)`` with ``x_c = min(max(x, 0), 1)``,
+    ``y = -k (1 + G) min(x, 0)``, ``A = f_ecc - 1``: each term is the sharp branch on its side and
+    0 (or 1) on the other, with no division by zero anywhere.
+    """
+    x = w / w_max
+    x_c = ca.fmin(ca.fmax(x, 0), 1)
+    y = -k * (1 + G) * ca.fmin(x, 0)
+    A = f_ecc - 1
+    return (1 - x_c) / (1 + G * x_c) + A * y / (A + y + _TINY)
+
+
 def torque_angle(theta, angle_opt, angle_width):
     """Gaussian torque-angle factor exp(-((theta - angle_opt) / angle_width)^2), 1 at angle_opt."""
     return ca.exp(-((theta - angle_opt) / angle_width) ** 2)
@@ -107,7 +134,13 @@ def _fv_grid(lo=-50.0, hi=50.0, fine=(-0.5, 1.5), h=2e-5):
 
 
 def fv_max_error(G, f_ecc, k=1.0, eps=FV_SMOOTHING, x=None):
-    """Largest |f_v - f_v_sharp| over normalised velocities ``x`` (default -50..50 w_max).
+    """Largest |f_v - f_v_sharp| over normalised velocities ``x`` (default -50..50 w_max, spacing
+    2e-5 near the corners; about a second).
+
+    It is ``eps ln 2`` (at the corner ``w = w_max``) for a plateau well above 1, and grows to
+    ``(1 + G) eps ln 2`` over the whole eccentric range (the normalisation ``1 / g(0)``, no longer
+    balanced by the eccentric branch) as the plateau falls to 1: 0.0069 for G = 3 and f_ecc = 1.4,
+    0.028 for f_ecc = 1 at eps = 0.01.
 
     Returns
     -------
@@ -122,3 +155,49 @@ def fv_max_error(G, f_ecc, k=1.0, eps=FV_SMOOTHING, x=None):
     i = int(np.argmax(err))
     return float(err[i]), float(x[i])
 
+
+
+def _quick_grid():
+    """About 2500 normalised velocities that hold the maximum of |f_v - f_v_sharp|: dense
+    geometric spacing at the corners 0 and 1, to -50 w_max and 2 w_max."""
+    g = np.logspace(-6, 0, 600)
+    return np.unique(np.concatenate([-np.logspace(-6, np.log10(50.0), 900), [0.0, 1.0], g, 1 - g,
+                                     1 + g]))
+
+
+_QUICK_X = _quick_grid()
+
+
+@lru_cache(maxsize=1024)
+def fv_error_bound(G, f_ecc, k=1.0, eps=FV_SMOOTHING) -> float:
+    """:func:`fv_max_error` (units of tau_iso) on a quick grid of about 2500 velocities
+    (milliseconds), within 0.1 % of the dense value (tests/test_fv_error.py)."""
+    return fv_max_error(float(G), float(f_ecc), float(k), float(eps), _QUICK_X)[0]
+
+
+@lru_cache(maxsize=1024)
+def default_smoothing(G, f_ecc, k=1.0, target=FV_TARGET_ERROR) -> float:
+    """The default smoothing of a curve: the largest ``eps <= FV_SMOOTHING`` (3 significant
+    digits, rounded down) with ``fv_error_bound(G, f_ecc, k, eps) <= target``.
+
+    The error grows with ``eps`` (in proportion at the corner, faster on a plateau near 1):
+    found by bisection, then checked. For the default generators (plateaus 1.1-1.4, G = 2-6.7) it is
+    0.0036 or 0.0035; for a plateau of 1 and G = 3 about 0.0009.
+    """
+    G, f_ecc, k, target = float(G), float(f_ecc), float(k), float(target)
+    if fv_error_bound(G, f_ecc, k, FV_SMOOTHING) <= target:
+        return FV_SMOOTHING
+    lo, hi = 1e-6, FV_SMOOTHING  # the error grows with eps: bisect for the largest within target
+    for _ in range(30):
+        mid = np.sqrt(lo * hi)
+        lo, hi = (mid, hi) if fv_error_bound(G, f_ecc, k, mid) <= target else (lo, mid)
+    eps = _round_down(lo)
+    while fv_error_bound(G, f_ecc, k, eps) > target:
+        eps = _round_down(0.99 * eps)
+    return eps
+
+
+def _round_down(v: float) -> float:
+    """``v`` rounded down to 3 significant digits."""
+    scale = 10.0 ** (np.floor(np.log10(v)) - 2)
+    return float(f"{np.floor(v / scale) * scale:.3g}")

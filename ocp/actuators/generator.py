@@ -5,7 +5,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from typing import Mapping
 
-from ocp.actuators.curves import ACT_SMOOTHING, FV_SMOOTHING, TAU_ACT, TAU_DEACT, force_velocity, torque_angle
+import numpy as np
+
+from ocp.actuators.curves import (
+    ACT_SMOOTHING,
+    TAU_ACT,
+    TAU_DEACT,
+    default_smoothing,
+    force_velocity,
+    force_velocity_exact,
+    torque_angle,
+)
 from ocp.actuators.validation import Rule, check_value
 from ocp.model import check_real as _real
 
@@ -58,9 +68,13 @@ class TorqueGenerator:
     ecc_slope_ratio : float
         Slope of the eccentric branch at w = 0- over the concentric slope 1 + G; 1 (default)
         makes the sharp curve's slope continuous at zero.
-    smoothing : float
-        Width of the smooth corners as a fraction of w_max, in (0, 0.2]; the default
-        :data:`FV_SMOOTHING` has the stated error :data:`FV_MAX_ERROR`.
+    smoothing : float or None
+        Width of the smooth corners as a fraction of w_max, in (0, 0.2]. None (default): chosen
+        from the curve's shape by :func:`~ocp.actuators.curves.default_smoothing`, the largest
+        width up to 0.01 whose largest difference from the sharp curve is within
+        :data:`~ocp.actuators.curves.FV_TARGET_ERROR` = 0.0025 tau_iso (0.0036 for the default
+        generators' plateaus, about 0.0009 for a plateau of 1); the field then holds that number.
+        An explicit width has the error :func:`~ocp.actuators.curves.fv_max_error` states.
     angle_opt, angle_width : float or None, rad
         Optimal joint angle theta_j and width of the Gaussian torque-angle factor; both None
         (default) for f_theta = 1.
@@ -76,6 +90,11 @@ class TorqueGenerator:
         0 <= a_min < a_max <= 1.
     source : str
         Where the values come from (free text, carried into metadata).
+    exact_curve : bool
+        Build the torque with the exact (sharp) torque-velocity curve
+        (:func:`~ocp.actuators.curves.force_velocity_exact`) instead of the smooth one (``smoothing``
+        is then unused): for the exact-curve re-simulation of a verification
+        (:func:`~ocp.actuators.exact.exact_curve_actuators`), not for an NLP (default False).
     """
 
     name: str
@@ -84,7 +103,7 @@ class TorqueGenerator:
     curvature: float = 3.0
     ecc_plateau: float = 1.4
     ecc_slope_ratio: float = 1.0
-    smoothing: float = FV_SMOOTHING
+    smoothing: float | None = None
     angle_opt: float | None = None
     angle_width: float | None = None
     activation: str = "dynamics"
@@ -94,9 +113,18 @@ class TorqueGenerator:
     a_min: float = 0.0
     a_max: float = 1.0
     source: str = field(default="", compare=False, repr=False)
+    exact_curve: bool = False
 
     def __post_init__(self) -> None:
         owner = f"TorqueGenerator {self.name!r}"
+        if not isinstance(self.exact_curve, (bool, np.bool_)):
+            raise ValueError(f"{owner}: exact_curve must be True or False, got {self.exact_curve!r}")
+        object.__setattr__(self, "exact_curve", bool(self.exact_curve))
+        if self.smoothing is None:  # from the (validated) shape of the curve
+            shape = {f: _check(f, getattr(self, f), owner)
+                     for f in ("curvature", "ecc_plateau", "ecc_slope_ratio")}
+            object.__setattr__(self, "smoothing", default_smoothing(
+                shape["curvature"], shape["ecc_plateau"], shape["ecc_slope_ratio"]))
         for f in _FV_FIELDS + _ACT_FIELDS:
             object.__setattr__(self, f, _check(f, getattr(self, f), owner))
         if (self.angle_opt is None) != (self.angle_width is None):
@@ -136,8 +164,13 @@ class TorqueGenerator:
 
     def torque(self, a, theta, w, p: Mapping):
         """Expression of T >= 0 given activation, joint angle, shortening velocity and ``p[field]``."""
-        T = a * p["tau_iso"] * force_velocity(w, p["w_max"], p["curvature"], p["ecc_plateau"],
-                                              p["ecc_slope_ratio"], p["smoothing"])
+        if self.exact_curve:
+            f_v = force_velocity_exact(w, p["w_max"], p["curvature"], p["ecc_plateau"],
+                                       p["ecc_slope_ratio"])
+        else:
+            f_v = force_velocity(w, p["w_max"], p["curvature"], p["ecc_plateau"],
+                                 p["ecc_slope_ratio"], p["smoothing"])
+        T = a * p["tau_iso"] * f_v
         if self.angle_dependent:
             T = T * torque_angle(theta, p["angle_opt"], p["angle_width"])
         return T

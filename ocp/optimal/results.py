@@ -41,7 +41,9 @@ class Verification:
     Attributes
     ----------
     passed : bool
-        ``resim_rel_error <= tolerance`` and ``state_rel_dev <= tolerance``.
+        ``resim_rel_error <= tolerance``, ``state_rel_dev <= tolerance``,
+        ``constraint_rel_violation <= constraint_tolerance`` and ``exact_curve_rel_error <=
+        exact_curve_tolerance`` (or NaN).
     tolerance : float
         Relative tolerance of both checks (default 0.01).
     speed : str
@@ -63,6 +65,31 @@ class Verification:
     refinements : tuple of (int, float, float)
         ``(N, resim_rel_error, state_rel_dev)`` of every mesh tried, coarse to fine.
     message : str
+    constraint : str
+        The constraint the re-simulated path violates most (``"rom elbow"``, ``"terminal
+        alpha"``, ``"straight elbow"``, ``"hand_target x"``, ``"final_speed"``,
+        ``"rate_limit"``; ``""`` when none), checked on a dense grid (ranges of motion, rate
+        limit) and at the final time (terminal constraints).
+    max_constraint_violation : float
+        By how much, in that constraint's unit (rad for angles, m, m/s, rad/s; 0 when none).
+    constraint_unit : str
+        Its unit.
+    constraint_rel_violation : float
+        The same on the scale of ``constraint_tolerance`` (rad for angles, over the reach for
+        the hand, over the bound for speeds and the rate limit).
+    constraint_tolerance : float
+        ``VerifyOptions.constraint_tol`` (default 0.005).
+    speed_exact_curve : float, m/s
+        The objective's speed re-simulated with the exact (sharp) torque-velocity curve; NaN
+        without torque generators.
+    exact_curve_rel_error : float
+        ``|speed_resim - speed_exact_curve| / speed_exact_curve``: the smoothing's effect on
+        the objective; NaN without torque generators.
+    exact_curve_tolerance : float
+        ``VerifyOptions.exact_curve_tol`` (default 0.002).
+    mesh_passed : bool
+        The checks a finer mesh can change (objective, states, constraints) passed; refinement
+        runs while they fail. ``passed`` also needs ``exact_curve_rel_error`` within its tolerance.
     """
 
     passed: bool
@@ -78,6 +105,15 @@ class Verification:
     state_rel_dev: float
     refinements: tuple = ()
     message: str = ""
+    constraint: str = ""
+    max_constraint_violation: float = 0.0
+    constraint_unit: str = ""
+    constraint_rel_violation: float = 0.0
+    constraint_tolerance: float = float("nan")
+    speed_exact_curve: float = float("nan")
+    exact_curve_rel_error: float = float("nan")
+    exact_curve_tolerance: float = float("nan")
+    mesh_passed: bool = True
 
     def to_dict(self) -> dict:
         return {k: getattr(self, k) for k in self.__dataclass_fields__} | {
@@ -86,6 +122,9 @@ class Verification:
     def __repr__(self) -> str:
         return (f"Verification(passed={self.passed}, resim_rel_error={self.resim_rel_error:.2e}, "
                 f"state_rel_dev={self.state_rel_dev:.2e}, tolerance={self.tolerance:g}, "
+                f"constraint_violation={self.max_constraint_violation:.2e}"
+                f"{' (' + self.constraint + ')' if self.constraint else ''}, "
+                f"exact_curve_rel_error={self.exact_curve_rel_error:.2e}, "
                 f"meshes={[r[0] for r in self.refinements]})")
 
 
@@ -241,7 +280,9 @@ class StrikeResult:
         Keys (units in the names or SI): ``status``, ``success``, ``objective``,
         ``tau_*_max``, ``rom``, ``horizon_s``, ``cm_speed_final``, ``hand_speed_final``
         (m/s, collocation), ``cm_speed_resim``, ``hand_speed_resim`` (m/s, CVODES),
-        ``resim_rel_error``, ``state_rel_dev``, ``mesh_intervals``, ``degree``,
+        ``resim_rel_error``, ``state_rel_dev``, ``max_constraint_violation`` (in the unit of
+        ``constraint``, the constraint violated most), ``exact_curve_rel_error``,
+        ``mesh_intervals``, ``degree``,
         ``iterations``, ``solve_time_s``, ``starts``, ``starts_converged``,
         ``starts_rejected``, ``starts_moved_by_refinement``, ``distinct_optima``, ``first_start_speed``,
         ``rate_limit_active``, ``solver_status``, ``message``.
@@ -259,6 +300,9 @@ class StrikeResult:
             "hand_speed_resim": v.hand_speed_resim if v else nan,
             "resim_rel_error": v.resim_rel_error if v else nan,
             "state_rel_dev": v.state_rel_dev if v else nan,
+            "max_constraint_violation": v.max_constraint_violation if v else nan,
+            "constraint": v.constraint if v else "",
+            "exact_curve_rel_error": v.exact_curve_rel_error if v else nan,
             "mesh_intervals": self.N, "degree": self.degree, "iterations": self.iterations,
             "solve_time_s": float(self.starts["solve_time_s"].sum()) if self.starts is not None
             else self.solve_time,

@@ -207,9 +207,10 @@ class StrikeOCP:
         return (np.arange(N)[:, None] + tau[None, :]) * (T / N)
 
     def simulate_controls(self, problem: StrikeProblem, T: float, U: np.ndarray, N: int,
-                          t_out=None):
+                          t_out=None, actuators=None):
         """Forward-simulate mesh controls ``U`` (nu, N or N + 1) with CVODES, through the
-        problem's actuators (joint torques when it has none).
+        problem's actuators (joint torques when it has none), or through ``actuators`` (of the
+        same controls, e.g. :func:`~ocp.actuators.exact.exact_curve_actuators` of the problem's).
 
         Outputs on ``t_out`` (default: the mesh and collocation points).
         """
@@ -220,7 +221,8 @@ class StrikeOCP:
             t_out = np.union1d(t_out, [T])
         x0 = np.asarray(problem.x0, float)
         return simulate(problem.chain, t_out, inp, x0[self.chain_layout.q], x0[self.chain_layout.qd], events=(),
-                        actuators=problem.actuators, a0=problem.a0)
+                        actuators=problem.actuators if actuators is None else actuators,
+                        a0=problem.a0)
 
     def guess_from_controls(self, problem: StrikeProblem, T: float, U: np.ndarray,
                             N: int | None = None, free_time: bool = False):
