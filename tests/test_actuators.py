@@ -15,6 +15,7 @@ from ocp.actuators import (
     DEFAULT_PARAMETERS,
     FV_MAX_ERROR,
     FV_SMOOTHING,
+    FV_TARGET_ERROR,
     POSITIVE_LABELS,
     TAU_ACT,
     TAU_DEACT,
@@ -31,6 +32,7 @@ from ocp.actuators import (
     fv_max_error,
     joint_coordinates_function,
 )
+from ocp.actuators.curves import default_smoothing
 from ocp.model import HUMAN_ROM_DEG, de_leva_arm, human_rom, paper_arm
 from ocp.model.conventions import joint_matrix
 from ocp.model.dynamics import dynamics_for
@@ -48,14 +50,17 @@ CURVES = sorted({(g.curvature, g.ecc_plateau, g.ecc_slope_ratio)
                  for g in (default_generator(j, d, s) for s, j, d in DEFAULT_KEYS)} | {(3.0, 1.4, 1.0)})
 
 
-def fv(x, G, f_ecc, k=1.0, eps=FV_SMOOTHING):
-    """Smooth f_v on normalised velocities x = w / w_max (w_max = 1), numpy in and out."""
+def fv(x, G, f_ecc, k=1.0, eps=None):
+    """Smooth f_v on normalised velocities x = w / w_max (w_max = 1), numpy in and out; the
+    default smoothing of the curve when ``eps`` is None."""
+    eps = default_smoothing(G, f_ecc, k) if eps is None else eps
     x = np.atleast_1d(np.asarray(x, float))
     return np.asarray(force_velocity_function().map(x.size)(x[None, :], 1.0, G, f_ecc, k, eps)).ravel()
 
 
-def fv_derivatives(G, f_ecc, k=1.0, eps=FV_SMOOTHING, w_max=1.0):
+def fv_derivatives(G, f_ecc, k=1.0, eps=None, w_max=1.0):
     """casadi.Function w -> (f, f', f'', f''') by CasADi's algorithmic differentiation."""
+    eps = default_smoothing(G, f_ecc, k) if eps is None else eps
     w = ca.SX.sym("w")
     f = force_velocity(w, w_max, G, f_ecc, k, eps)
     d1 = ca.jacobian(f, w)
@@ -80,7 +85,7 @@ def test_fv_is_one_at_zero_speed():
     Catches a missing or wrong normalisation (the raw blend is 1 + O(eps) at zero).
     """
     rng = np.random.default_rng(RNG_SEED)
-    for G, fe, k, e in list(random_curves(rng, 50)) + [(G, fe, k, FV_SMOOTHING) for G, fe, k in CURVES]:
+    for G, fe, k, e in list(random_curves(rng, 50)) + [(G, fe, k, default_smoothing(G, fe, k)) for G, fe, k in CURVES]:
         assert abs(fv(0.0, G, fe, k, e)[0] - 1.0) <= 2e-16
 
 
@@ -125,7 +130,7 @@ def test_fv_nonnegative_monotone_and_finite_everywhere():
     """
     rng = np.random.default_rng(RNG_SEED + 1)
     w = np.concatenate([-np.geomspace(1e-6, 1e6, 300), [0.0], np.geomspace(1e-6, 1e6, 300)])
-    for G, fe, k, e in list(random_curves(rng, 20)) + [(G, fe, k, FV_SMOOTHING) for G, fe, k in CURVES]:
+    for G, fe, k, e in list(random_curves(rng, 20)) + [(G, fe, k, default_smoothing(G, fe, k)) for G, fe, k in CURVES]:
         F = fv_derivatives(G, fe, k, e, w_max=17.0)
         f, d1, d2, d3 = (np.asarray(o).ravel() for o in F.map(w.size)(w[None, :]))
         assert np.all(np.isfinite(np.stack([f, d1, d2, d3])))
@@ -177,17 +182,18 @@ def test_derivative_check_detects_a_kink():
 
 
 def test_stated_smoothing_error_holds():
-    """max_w |f_v - f_v_sharp| <= FV_MAX_ERROR = 0.0070 for every default curve, at the corner w_max.
-
-    The bound is tight by construction: the corner error is eps ln 2 = 0.00693 (+2e-5 of the
-    normalisation), so the measured value must lie within [0.98, 1] x the statement. Catches a
-    changed smoothing whose stated error was not updated.
-    """
+    """max_w |f_v - f_v_sharp| <= FV_TARGET_ERROR = 0.0025 for every default curve with its default
+    smoothing (FV_MAX_ERROR is the same bound), and at least 0.98 x it: the default is the largest
+    width within the bound, rounded down to 3 significant digits (which costs < 2 %). Catches a
+    default smoothing whose stated error does not hold (the old 0.01 with FV_MAX_ERROR 0.0070 held
+    only for plateaus well above 1; with 0.01 a plateau of 1 is off by 0.028, asserted too)."""
+    assert FV_MAX_ERROR == FV_TARGET_ERROR
     for G, fe, k in CURVES:
-        err, x_at = fv_max_error(G, fe, k)
-        assert 0.98 * FV_MAX_ERROR <= err <= FV_MAX_ERROR
-        assert abs(x_at - 1.0) < 1e-3
-    assert FV_SMOOTHING * np.log(2) < FV_MAX_ERROR
+        eps = default_smoothing(G, fe, k)
+        err, _ = fv_max_error(G, fe, k, eps)
+        assert 0.98 * FV_TARGET_ERROR <= err <= FV_TARGET_ERROR
+        assert eps <= FV_SMOOTHING
+    assert fv_max_error(3.0, 1.0, 1.0, FV_SMOOTHING)[0] > 0.027  # the claim that did not hold
 
 
 def test_stated_error_is_the_documented_one():
@@ -195,8 +201,9 @@ def test_stated_error_is_the_documented_one():
     doc = (ROOT / "docs" / "actuators.md").read_text()
     import ocp.actuators as mod
     for text in (doc, mod.__doc__):
-        assert f"{FV_MAX_ERROR:.4f}" in text
+        assert f"{FV_TARGET_ERROR}" in text
         assert f"{FV_SMOOTHING}" in text
+        assert "FV_MAX_ERROR = 0.0070" not in text  # the old bound, which did not hold for every plateau
 
 
 def test_sharp_reference_curve():
@@ -295,7 +302,8 @@ def test_parameter_sensitivity_is_exact():
     J = ca.Function("J", [p], [ca.jacobian(acts.torque(x, u, th, thd, p), p)])(acts.default_params())
     i = acts.param_names.index("elbow.extension.tau_iso")
     g = acts.joint("elbow").positive
-    expect = 0.7 * float(force_velocity(3.0, g.w_max, g.curvature, g.ecc_plateau))
+    expect = 0.7 * float(force_velocity(3.0, g.w_max, g.curvature, g.ecc_plateau, g.ecc_slope_ratio,
+                                        g.smoothing))
     assert abs(float(J[0, i]) - expect) <= 1e-12
 
 
@@ -468,8 +476,8 @@ def test_default_table_rows_have_sources_and_are_complete():
     need = {"tau_iso", "w_max", "curvature", "ecc_plateau", "tau_act", "tau_deact"}
     for s, j, d in DEFAULT_KEYS:
         assert {k[3] for k in keys if k[:3] == (s, j, d)} == need
-    for s, j, d in WRIST_KEYS:  # the wrist also has its own smoothing (test_wrist_smoothing_...)
-        assert {k[3] for k in keys if k[:3] == (s, j, d)} == need | {"smoothing"}
+    for s, j, d in WRIST_KEYS:  # the smoothing is the curve's default (test_wrist_smoothing_...)
+        assert {k[3] for k in keys if k[:3] == (s, j, d)} == need
     assert {k[:3] for k in keys} == set(DEFAULT_KEYS) | set(WRIST_KEYS)
     units = {"tau_iso": "N m", "w_max": "rad/s", "tau_act": "s", "tau_deact": "s", "curvature": "-",
              "ecc_plateau": "-", "smoothing": "-"}
@@ -650,22 +658,23 @@ def test_wrist_rows_exist_with_their_sources():
         assert v["flexion"] > v["extension"]
         assert v["flexion"] < default_generator("elbow", "flexion", s).tau_iso
     g = default_generator("wrist", "flexion")
-    assert (g.tau_iso, g.w_max, g.curvature, g.ecc_plateau, g.smoothing) == (39.2252, 36.3901, 6.6613, 1.14,
-                                                                             0.006)
+    assert (g.tau_iso, g.w_max, g.curvature, g.ecc_plateau) == (39.2252, 36.3901, 6.6613, 1.14)
+    assert g.smoothing == default_smoothing(6.6613, 1.14) == 0.00359
     assert g.name == "male wrist flexion" and "GymnastWholeBody" in g.source
 
 
 def test_wrist_smoothing_keeps_the_stated_error():
-    """The wrist's Hill curve is sharply curved (G = 6.66); with the default smoothing 0.01 the
+    """The wrist's Hill curve is sharply curved (G = 6.66); with a smoothing of 0.01 the
     normalisation 1/g(0) lifts the eccentric plateau by 0.012-0.014 tau_iso, above the stated
-    FV_MAX_ERROR, so the wrist rows carry smoothing 0.006, which keeps it within the statement
-    (computed on fv_max_error's grid, spacing 2e-5 w_max near 0 and w_max)."""
+    FV_TARGET_ERROR, so its default smoothing (chosen from the curve, 0.00359-0.0036) is smaller and
+    keeps it within the statement (computed on fv_max_error's grid, spacing 2e-5 w_max near 0 and
+    w_max)."""
     assert len(WRIST_CURVES) == 2
     for G, fe, k, eps in WRIST_CURVES:
-        assert eps == 0.006
+        assert eps == default_smoothing(G, fe, k) and 0.003 < eps < 0.004
         err, _ = fv_max_error(G, fe, k, eps)
-        assert err <= FV_MAX_ERROR
-        assert fv_max_error(G, fe, k, FV_SMOOTHING)[0] > FV_MAX_ERROR  # why the row exists
+        assert err <= FV_TARGET_ERROR
+        assert fv_max_error(G, fe, k, FV_SMOOTHING)[0] > 0.012  # why 0.01 would not do
         assert abs(fv(0.0, G, fe, k, eps)[0] - 1.0) <= 2e-16
 
 

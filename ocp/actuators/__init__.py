@@ -56,12 +56,14 @@ with the smooth ramp ``r_e(z) = e ln(1 + exp(z / e))`` (``e = smoothing``):
 so ``f_v(0) = 1`` exactly (to rounding, 1e-15), ``f_v > 0`` everywhere
 (``r_e > 0`` and ``ecc >= 1``), it decreases monotonically in ``x``, tends to 0
 above ``w_max`` (exponentially: below 1e-8 at ``2 w_max``) and to
-``f_ecc / g(0)`` for fast lengthening. With the default smoothing
-:data:`FV_SMOOTHING` = 0.01 the largest difference from the sharp curve over the
-whole velocity range is **at most** :data:`FV_MAX_ERROR` = 0.0070 (in units of
-``tau_iso``; computed on a grid of spacing 2e-5 w_max for every default
-generator and for G = 3, f_ecc = 1.4, k = 1, see :func:`fv_max_error`); it is
-largest at ``w = w_max`` where the sharp curve has its corner, ``e ln 2``.
+``f_ecc / g(0)`` for fast lengthening. Its largest difference from the sharp curve
+(:func:`fv_max_error`, units of ``tau_iso``) is ``e ln 2`` at the corner ``w = w_max`` for a
+plateau well above 1, and up to ``(1 + G) e ln 2`` over the whole eccentric range as the
+plateau falls to 1 (0.028 for G = 3, f_ecc = 1, e = 0.01). The default smoothing
+(``TorqueGenerator(smoothing=None)``, :func:`~ocp.actuators.curves.default_smoothing`) is
+chosen per curve, at most :data:`FV_SMOOTHING` = 0.01, so that this difference is within
+:data:`FV_TARGET_ERROR` = 0.0025 (:data:`FV_MAX_ERROR` is the same bound); a verification
+re-simulates every optimum with the sharp curve too (docs/verification.md).
 
 Activation dynamics
 -------------------
@@ -109,16 +111,21 @@ from ocp.actuators.curves import (
     ACT_SMOOTHING,
     FV_MAX_ERROR,
     FV_SMOOTHING,
+    FV_TARGET_ERROR,
     TAU_ACT,
     TAU_DEACT,
     activation_function,
     activation_rate,
+    default_smoothing,
     force_velocity,
+    force_velocity_exact,
     force_velocity_function,
     force_velocity_sharp,
+    fv_error_bound,
     fv_max_error,
     torque_angle,
 )
+from ocp.actuators.exact import exact_curve_actuators
 from ocp.actuators.generator import TorqueGenerator
 from ocp.actuators.ideal import IdealTorque
 from ocp.actuators.joint import JointActuator
@@ -144,10 +151,11 @@ from ocp.actuators.tables import (
 from ocp.actuators.validation import Rule, check_value
 
 __all__ = [
-    "FV_SMOOTHING", "FV_MAX_ERROR", "TAU_ACT", "TAU_DEACT", "ACT_SMOOTHING",
+    "FV_SMOOTHING", "FV_MAX_ERROR", "FV_TARGET_ERROR", "TAU_ACT", "TAU_DEACT", "ACT_SMOOTHING",
     "POSITIVE_LABELS", "DEFAULT_PARAMETERS", "ParameterRow",
     "force_velocity", "force_velocity_sharp", "torque_angle", "activation_rate",
     "force_velocity_function", "activation_function", "fv_max_error",
+    "fv_error_bound", "default_smoothing", "force_velocity_exact", "exact_curve_actuators",
     "TorqueGenerator", "IdealTorque", "JointActuator", "PassiveJoint", "ArmActuators", "ParamLayout",
     "default_generator", "default_joint_actuator", "default_arm_actuators",
     "joint_coordinates_function",

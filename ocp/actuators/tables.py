@@ -89,13 +89,6 @@ _WRIST_SEX_RATIO = ("Napper AD, Sayal MK, Holmes MWR & Cudlip AC (2023), 'Sex di
                     "a systematic review', PeerJ 11:e16557, doi:10.7717/peerj.16557, PMID 38107569 (25 "
                     "studies: females produce about 60-65 % of male flexion/extension strength), abstract "
                     "at ouci.dntb.gov.ua/en/works/4EweEOK9")
-_WRIST_SMOOTHING = ("this package: ocp.actuators.fv_max_error for the wrist's G = 6.66 / 6.67 (f_ecc 1.14 / "
-                    "1.169): max |f_v - f_v_sharp| = 0.0058 / 0.0049 with smoothing 0.006 (within "
-                    "FV_MAX_ERROR = 0.0070), 0.0141 / 0.0123 with the default 0.01 (the normalisation "
-                    "1/g(0) grows with G); 0.006 x 36.4 rad/s = 0.22 rad/s, about the elbow's "
-                    "0.01 x 18.1 rad/s")
-#: The wrist's smoothing (fraction of w_max): keeps the stated error FV_MAX_ERROR for its sharp Hill curve.
-_WRIST_SMOOTH = 0.006
 #: Women's wrist flexion/extension strength relative to men's: the middle of Napper et al.'s 60-65 %.
 _WRIST_FEMALE_RATIO = 0.625
 
@@ -123,10 +116,6 @@ def _rows():
             ParameterRow("male", joint, d, "ecc_plateau", fecc, "-",
                          "fitted: the tabulated f_v at -w_max, used as the plateau", src),
         ]
-        if joint == "wrist":
-            rows.append(ParameterRow("male", joint, d, "smoothing", _WRIST_SMOOTH, "-",
-                                     "chosen: keeps the smoothing error within FV_MAX_ERROR",
-                                     _WRIST_SMOOTHING))
     # female: population data where published, the rest derived or assumed (said per row)
     sf = 0.5 * 89.9
     fem_tau = {
@@ -148,10 +137,7 @@ def _rows():
         rows.append(ParameterRow("female", joint, d, "tau_iso", tau, "N m", basis, src))
         for r in [r for r in rows if r.sex == "male" and r.joint == joint and r.direction == d
                   and r.quantity != "tau_iso"]:
-            if r.quantity == "smoothing":  # chosen for the curve's shape, which is the male one
-                rows.append(replace(r, sex="female"))
-            else:
-                rows.append(replace(r, sex="female", basis="assumed: the male value (no female data found)"))
+            rows.append(replace(r, sex="female", basis="assumed: the male value (no female data found)"))
     for sex in ("male", "female"):
         for joint in _DEFAULT_JOINTS:
             for d in _LABELS:
