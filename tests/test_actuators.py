@@ -49,6 +49,9 @@ WRIST_CURVES = sorted({(g.curvature, g.ecc_plateau, g.ecc_slope_ratio, g.smoothi
 CURVES = sorted({(g.curvature, g.ecc_plateau, g.ecc_slope_ratio)
                  for g in (default_generator(j, d, s) for s, j, d in DEFAULT_KEYS)} | {(3.0, 1.4, 1.0)})
 
+#: The same with each curve's default smoothing.
+DEFAULT_CURVES = [(G, fe, k, default_smoothing(G, fe, k)) for G, fe, k in CURVES]
+
 
 def fv(x, G, f_ecc, k=1.0, eps=None):
     """Smooth f_v on normalised velocities x = w / w_max (w_max = 1), numpy in and out; the
@@ -85,7 +88,7 @@ def test_fv_is_one_at_zero_speed():
     Catches a missing or wrong normalisation (the raw blend is 1 + O(eps) at zero).
     """
     rng = np.random.default_rng(RNG_SEED)
-    for G, fe, k, e in list(random_curves(rng, 50)) + [(G, fe, k, default_smoothing(G, fe, k)) for G, fe, k in CURVES]:
+    for G, fe, k, e in list(random_curves(rng, 50)) + DEFAULT_CURVES:
         assert abs(fv(0.0, G, fe, k, e)[0] - 1.0) <= 2e-16
 
 
@@ -130,7 +133,7 @@ def test_fv_nonnegative_monotone_and_finite_everywhere():
     """
     rng = np.random.default_rng(RNG_SEED + 1)
     w = np.concatenate([-np.geomspace(1e-6, 1e6, 300), [0.0], np.geomspace(1e-6, 1e6, 300)])
-    for G, fe, k, e in list(random_curves(rng, 20)) + [(G, fe, k, default_smoothing(G, fe, k)) for G, fe, k in CURVES]:
+    for G, fe, k, e in list(random_curves(rng, 20)) + DEFAULT_CURVES:
         F = fv_derivatives(G, fe, k, e, w_max=17.0)
         f, d1, d2, d3 = (np.asarray(o).ravel() for o in F.map(w.size)(w[None, :]))
         assert np.all(np.isfinite(np.stack([f, d1, d2, d3])))
