@@ -50,7 +50,7 @@ ALEXANDER_SOURCE = ("kuo-courses/hw08-w20, rununderarmthrowopt.m (A. Kuo's cours
                     "models of throwing, J theor Biol 150:349-372 (the paper itself not read)")
 
 
-def alexander_chain_and_actuators(smoothing: float = 0.01):
+def alexander_chain_and_actuators(smoothing: float | None = 0.01):
     """The model's chain (two point-mass segments, the ball a ``PointMass``, g = 0) and its
     actuators (``TorqueGenerator(activation="direct", ecc_plateau=1)`` at T_max, w_max, G;
     the negative generators absent), dimensionless; ``smoothing`` of the Hill curve's corner.
@@ -75,7 +75,7 @@ def alexander_chain_and_actuators(smoothing: float = 0.01):
     return chain, act
 
 
-def alexander_problem(smoothing: float = 0.01) -> StrikeProblem:
+def alexander_problem(smoothing: float | None = 0.01) -> StrikeProblem:
     """The model's strike problem: the ball's speed, release in [0.05, t_max] (sqrt(s/g))
     with the shoulder not past 180 deg (alpha <= pi), from straight at rest."""
     chain, act = alexander_chain_and_actuators(smoothing)
@@ -177,7 +177,7 @@ def alexander_study(*, N: int, n_starts: int, n_screen: int, grid_points: int, s
                           "speed_package_smoothing_0.001": [pkg[0.001].seen[float(d)] for d in grid],
                           "speed_reference": [ref.seen[float(d)] for d in grid]})
     # the package's optimiser: both activations free in [0, 1] (torques 0..T_max times f_v)
-    problem = alexander_problem()
+    problem = alexander_problem(None)  # the default smoothing of its curve (plateau 1: 0.000901)
     ocp = StrikeOCP(N=N, actuators=problem.actuators)
     opt = multistart(ocp, problem, n_starts=n_starts, seed=seed, n_verify=3,
                      n_screen=n_screen, verify=VerifyOptions(max_N=4 * N),
