@@ -19,8 +19,8 @@ import threading
 import time
 
 from ocp.io import StudyError
-from ocp.sweep.points import _solve_chunk
-from ocp.sweep.records import _atomic_write, _new_records
+from ocp.sweep.records import _atomic_write
+from ocp.sweep.stages import _run_task
 
 #: Executors of :func:`~ocp.sweep.run.run_sweep`.
 EXECUTORS = ("local", "dask", "serial")
@@ -69,34 +69,73 @@ def _init_local_worker(parent: int | None = None):
         _exit_with_parent(parent)
 
 
-def _run_local(tasks, workers, out, stems, records, log, total, fp):
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor
-    from concurrent.futures.process import BrokenProcessPool
+def _write_result(out, stems, d: str, i: int, rec: dict, traj: str | None) -> None:
+    """Write a record a worker returned without writing it (a worker without ``out``)."""
+    tdir = out / ("trajectories" if d == "points" else d)
+    (out / d).mkdir(parents=True, exist_ok=True)
+    if traj is not None:
+        _atomic_write(tdir / f"{stems[i]}.csv", traj)
+    _atomic_write(out / d / f"{stems[i]}.json", json.dumps(rec, indent=1))
 
-    ex = ProcessPoolExecutor(min(workers, len(tasks)), mp.get_context(),
-                             initializer=_init_local_worker, initargs=(os.getpid(),))
-    try:
-        futures = [ex.submit(_solve_chunk, t) for t in tasks]
-        pending = set(futures)
-        while pending:
-            time.sleep(_POLL_S)
-            for rec in _new_records(out, stems, records, fp):
-                records[rec["point"]] = rec
-                log.point(rec, total)
-            for f in [f for f in pending if f.done()]:
-                pending.discard(f)
-                try:
-                    results = f.result()
-                except BrokenProcessPool:
-                    raise RuntimeError(
-                        f"a worker process of the sweep died; the completed points are kept in "
-                        f"{out / 'points'}: run the sweep again to compute the missing ones") from None
-                for rec, _ in results:
-                    if rec["point"] not in records:
-                        records[rec["point"]] = rec
-                        log.point(rec, total)
-    except BaseException:
+
+class _Serial:
+    """The ``"serial"`` executor: every task in this process, in order."""
+
+    lost: tuple = ()
+
+    def attach(self, out, stems):
+        pass
+
+    def run(self, tasks, poll, take):
+        for t in tasks:
+            take(_run_task(t, lambda rec: poll()))
+            poll()
+
+    def close(self):
+        pass
+
+
+class _Local:
+    """Local worker processes (one pool for every stage of the sweep: each worker builds
+    its StrikeOCP once)."""
+
+    lost: tuple = ()
+
+    def __init__(self, workers: int):
+        self.workers, self.ex = workers, None
+
+    def attach(self, out, stems):
+        self.out = out
+
+    def run(self, tasks, poll, take):
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+        from concurrent.futures.process import BrokenProcessPool
+
+        if self.ex is None:
+            self.ex = ProcessPoolExecutor(self.workers, mp.get_context(),
+                                          initializer=_init_local_worker, initargs=(os.getpid(),))
+        try:
+            pending = {self.ex.submit(_run_task, t) for t in tasks}
+            while pending:
+                time.sleep(_POLL_S)
+                poll()
+                for f in [f for f in pending if f.done()]:
+                    pending.discard(f)
+                    try:
+                        take(f.result())
+                    except BrokenProcessPool:
+                        raise RuntimeError(
+                            f"a worker process of the sweep died; the completed points are kept in "
+                            f"{self.out}: run the sweep again to compute the missing ones") from None
+        except BaseException:
+            self.stop()
+            raise
+
+    def stop(self):
+        ex, self.ex = self.ex, None
+        if ex is None:
+            return
         procs = list(getattr(ex, "_processes", {}).values())
         ex.shutdown(wait=False, cancel_futures=True)
         for p in procs:
@@ -104,92 +143,133 @@ def _run_local(tasks, workers, out, stems, records, log, total, fp):
                 p.terminate()
         for p in procs:
             p.join(timeout=5)
-        raise
-    ex.shutdown(wait=True)
+
+    def close(self):
+        if self.ex is not None:
+            self.ex.shutdown(wait=True)
+            self.ex = None
 
 
 def _main_thread() -> bool:
     return threading.current_thread() is threading.main_thread()
 
 
-def _run_dask(tasks, workers, scheduler, out, stems, records, log, total, fp):
-    import logging
+class _Dask:
+    """A Dask ``distributed`` cluster: an existing one at ``scheduler`` or a LocalCluster.
 
-    from distributed import Client, LocalCluster
+    Connecting (and checking that the workers can run the sweep) happens when this is
+    made, before the sweep writes anything. ``lost`` lists the workers that left while the
+    sweep ran (their tasks were re-run elsewhere by Dask), in the order they were missed.
+    """
 
-    cluster = None
-    if scheduler is None:
-        # the workers ignore Ctrl-C (a terminal sends it to the whole process group): it is
-        # this process's to handle, which closes the cluster; the scheduler's HTTP server
-        # (started even without a dashboard) on a free port, not on a busy 8787 with a warning
-        previous = signal.getsignal(signal.SIGINT) if _main_thread() else None
-        if previous is not None:
-            signal.signal(signal.SIGINT, signal.SIG_IGN)  # inherited by the spawned workers
-        try:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=logging.ERROR,
-                                   scheduler_kwargs={"dashboard_address": ":0"})
-        finally:
+    def __init__(self, workers, scheduler, log):
+        import logging
+
+        from distributed import Client, LocalCluster
+
+        self.log, self.scheduler, self.cluster, self.lost = log, scheduler, None, []
+        if scheduler is None:
+            # the workers ignore Ctrl-C (a terminal sends it to the whole process group): it
+            # is this process's to handle, which closes the cluster; the scheduler's HTTP
+            # server (started even without a dashboard) on a free port, not on a busy 8787
+            previous = signal.getsignal(signal.SIGINT) if _main_thread() else None
             if previous is not None:
-                signal.signal(signal.SIGINT, previous)
-        client = Client(cluster)
-        log.say(f"dask LocalCluster of {workers} worker processes at {cluster.scheduler_address}")
-    else:
-        client = _dask_connect(Client, scheduler)
-    try:
-        _check_dask_workers(client, scheduler or cluster.scheduler_address, log, scheduler is not None)
-        # do the workers see the output directory? then they write the records themselves
+                signal.signal(signal.SIGINT, signal.SIG_IGN)  # inherited by the spawned workers
+            try:
+                self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                            dashboard_address=None, silence_logs=logging.ERROR,
+                                            scheduler_kwargs={"dashboard_address": ":0"})
+            finally:
+                if previous is not None:
+                    signal.signal(signal.SIGINT, previous)
+            self.client = Client(self.cluster)
+            log.say(f"dask LocalCluster of {workers} worker processes at "
+                    f"{self.cluster.scheduler_address}")
+        else:
+            self.client = _dask_connect(Client, scheduler)
+        self.address = scheduler or self.cluster.scheduler_address
+        try:
+            _check_dask_workers(self.client, self.address, log, scheduler is not None)
+        except BaseException:
+            self.close()
+            raise
+        self.seen = dict.fromkeys(self.client.nthreads())
+
+    def attach(self, out, stems):
+        """Do the workers see the output directory? Then they write the records themselves."""
+        self.out, self.stems = out, stems
         probe = out / "points" / f".probe-{secrets.token_hex(8)}"
         probe.write_text("")
         try:
-            seen = client.run(os.path.exists, str(probe))
+            seen = self.client.run(os.path.exists, str(probe))
         finally:
             probe.unlink(missing_ok=True)
-        shared = bool(seen) and all(seen.values())
-        if not shared:
-            log.say("the workers do not share the output directory: records are written here "
-                    "as their chunks finish")
+        self.shared = bool(seen) and all(seen.values())
+        if not self.shared:
+            self.log.say("the workers do not share the output directory: records are written "
+                         "here as their tasks finish")
+
+    def _watch_workers(self) -> bool:
+        """Note the workers that left since the last look; True when some worker is left."""
+        now = self.client.nthreads()
+        for w in self.seen:
+            if w not in now and w not in self.lost:
+                self.lost.append(w)
+                self.log.say(f"dask worker {w} left the cluster while the sweep ran (it died or "
+                             "was stopped): Dask re-runs its tasks on the other workers, which "
+                             "resume from the records already written")
+        self.seen.update(dict.fromkeys(now))
+        return bool(now)
+
+    def run(self, tasks, poll, take):
+        if not self.shared:
             tasks = [dict(t, out=None) for t in tasks]
-        futures = [client.submit(_solve_chunk, t, key=f"ocp-sweep-{fp}-chunk-{t['chunk']}",
-                                 pure=False) for t in tasks]
+        futures = [self.client.submit(_run_task, t, pure=False,
+                                      key=f"ocp-sweep-{t['fingerprint']}-{t['key']}") for t in tasks]
         pending = set(futures)
         alone_since, checked = None, time.monotonic()
-        while pending:
-            time.sleep(_POLL_S)
-            if time.monotonic() - checked > 2.0:  # every worker gone: tasks would wait forever
-                checked = time.monotonic()
-                if client.nthreads():
-                    alone_since = None
-                elif alone_since is None:
-                    alone_since = checked
-                elif checked - alone_since > DASK_NO_WORKER_TIMEOUT_S:
-                    raise RuntimeError(
-                        f"no Dask worker left at {scheduler or cluster.scheduler_address} for "
-                        f"{DASK_NO_WORKER_TIMEOUT_S:g} s (they died or left); the completed "
-                        f"points are kept in {out / 'points'}: run the sweep again")
-            if shared:
-                for rec in _new_records(out, stems, records, fp):
-                    records[rec["point"]] = rec
-                    log.point(rec, total)
-            for f in [f for f in pending if f.done()]:
-                pending.discard(f)
-                for rec, traj in f.result():
-                    i = rec["point"]
-                    if not shared:
-                        if traj is not None:
-                            _atomic_write(out / "trajectories" / f"{stems[i]}.csv", traj)
-                        _atomic_write(out / "points" / f"{stems[i]}.json", json.dumps(rec, indent=1))
-                    if i not in records:
-                        records[i] = rec
-                        log.point(rec, total)
-    except BaseException:
-        for f in locals().get("futures", ()):
-            f.cancel()
-        raise
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        try:
+            while pending:
+                time.sleep(_POLL_S)
+                if time.monotonic() - checked > 1.0:  # every worker gone: tasks wait forever
+                    checked = time.monotonic()
+                    if self._watch_workers():
+                        alone_since = None
+                    elif alone_since is None:
+                        alone_since = checked
+                    elif checked - alone_since > DASK_NO_WORKER_TIMEOUT_S:
+                        raise RuntimeError(
+                            f"no Dask worker left at {self.address} for "
+                            f"{DASK_NO_WORKER_TIMEOUT_S:g} s (they died or left); the completed "
+                            f"points are kept in {self.out}: run the sweep again")
+                if self.shared:
+                    poll()
+                for f in [f for f in pending if f.done()]:
+                    pending.discard(f)
+                    results = f.result()
+                    if not self.shared:
+                        for d, i, rec, traj in results:
+                            _write_result(self.out, self.stems, d, i, rec, traj)
+                    take(results)
+            self._watch_workers()
+        except BaseException:
+            for f in futures:
+                f.cancel()
+            raise
+
+    def close(self):
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+def _executor(executor: str, workers: int, scheduler, log):
+    """The executor of a sweep's tasks (connected, for Dask, before anything is written)."""
+    if executor == "serial":
+        return _Serial()
+    if executor == "local":
+        return _Local(workers)
+    return _Dask(workers, scheduler, log)
 
 
 #: Seconds to wait for an existing Dask scheduler to answer, and for it to have a worker.

@@ -64,3 +64,31 @@ def plan(n_points: int, shape: tuple[int, ...] | None, chunk_size: int, max_warm
             earlier = [j for j in reversed(chunk[:k]) if adjacent(i, j)]
             warm_from[i] = tuple(earlier[:max_warm])
     return tuple(order), tuple(chunks), warm_from
+
+
+def neighbours(n_points: int, shape: tuple[int, ...] | None) -> dict[int, tuple[int, ...]]:
+    """Every point's neighbours on both sides (grid points one step away along one axis;
+    explicit points the previous and the next), whatever chunk they are in, in point order."""
+    if shape is None:
+        return {i: tuple(j for j in (i - 1, i + 1) if 0 <= j < n_points) for i in range(n_points)}
+    out = {}
+    for i in range(n_points):
+        m = np.unravel_index(i, shape)
+        near = []
+        for ax in range(len(shape)):
+            for step in (-1, 1):
+                k = list(m)
+                k[ax] += step
+                if 0 <= k[ax] < shape[ax]:
+                    near.append(int(np.ravel_multi_index(tuple(k), shape)))
+        out[i] = tuple(sorted(near))
+    return out
+
+
+def audit_points(order: tuple[int, ...], every: int) -> tuple[int, ...]:
+    """The audited points: the ends of the continuation order and every ``every``-th point
+    along it (none when ``every`` is 0), in point order."""
+    if every <= 0 or not order:
+        return ()
+    picked = set(order[::every]) | {order[0], order[-1]}
+    return tuple(sorted(int(i) for i in picked))

@@ -62,12 +62,21 @@ def _solve_point(ocp: StrikeOCP, task: dict, i: int, params: dict, problem: Stri
     verify = VerifyOptions(**s["verify"])
     r = multistart(ocp, problem, n_starts=k, n_screen=screen, seed=seed_sequence(s["seed"], i),
                    warm=warm, n_verify=s["n_verify"], verify=verify)
-    v, srch = r.verification, r.search
-    nan = float("nan")
+    srch = r.search
     chosen = (str(r.starts["kind"].iloc[srch.chosen_start])
               if srch is not None and srch.chosen_start >= 0 else "")
     if chosen == "warm":  # which neighbour: warm starts follow the generated ones
         chosen = f"warm-from-{warm_recs[srch.chosen_start - (len(r.starts) - len(warm))][0]}"
+    return _record(ocp, task, i, params, r, warm_recs, chosen, "search", t0)
+
+
+def _record(ocp: StrikeOCP, task: dict, i: int, params: dict, r: StrikeResult,
+            warm_recs: list[tuple[int, dict]], chosen: str, found_by: str,
+            t0: float) -> tuple[dict, str | None]:
+    """A point's record (its table row, warm start, search and timing) and trajectory CSV
+    from the result ``r`` of a search, an audit or a neighbour pass."""
+    v, srch = r.verification, r.search
+    nan = float("nan")
     row = {"point": i, **params, "chunk": task["chunk"], "status": r.status,
            "success": r.success, "speed_final": r.speed_final,
            "speed_resim": v.speed_resim if v else nan, "cm_speed_final": r.cm_speed_final,
@@ -75,12 +84,12 @@ def _solve_point(ocp: StrikeOCP, task: dict, i: int, params: dict, problem: Stri
            "resim_rel_error": v.resim_rel_error if v else nan,
            "state_rel_dev": v.state_rel_dev if v else nan, "mesh_intervals": r.N,
            "iterations": int(r.starts["iterations"].sum()) if r.starts is not None else r.iterations,
-           "starts": srch.n_starts if srch else 0,
+           "starts": srch.n_starts if srch else len(warm_recs),
            "starts_converged": srch.starts_converged if srch else 0,
            "starts_rejected": srch.rejected if srch else 0,
            "distinct_optima": len(srch.distinct_optima) if srch else 0,
-           "warm_starts": len(warm), "warm_from": " ".join(str(j) for j, _ in warm_recs),
-           "chosen_start_kind": chosen, **_whip(r),
+           "warm_starts": len(warm_recs), "warm_from": " ".join(str(j) for j, _ in warm_recs),
+           "chosen_start_kind": chosen, "found_by": found_by, **_whip(r),
            "rate_limit_active": bool(r.settings.get("rate_limit_active", False))}
     row.update(params)  # a swept result column (horizon_s) keeps the parameter's value exactly
     note = ""
@@ -102,8 +111,8 @@ def _solve_point(ocp: StrikeOCP, task: dict, i: int, params: dict, problem: Stri
         "search": None if srch is None else srch.to_dict(),
         "starts": None if r.starts is None else json.loads(r.starts.to_json(orient="records")),
         "timing": {"wall_s": time.perf_counter() - t0,
-                   "solve_s": float(r.starts["solve_time_s"].sum()) if r.starts is not None else 0.0,
-                   "pid": os.getpid()},
+                   "solve_s": float(r.starts["solve_time_s"].sum()) if r.starts is not None
+                   else float(r.solve_time), "pid": os.getpid()},
     }
     record = json.loads(json.dumps(to_json_safe(record), allow_nan=False))
     traj = None if r.resim is None else _compact_csv(r.resim.to_dataframe(), TRAJECTORY_ROWS)

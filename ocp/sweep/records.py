@@ -39,7 +39,9 @@ def _read_record(path: Path, fingerprint: str) -> dict | None:
     return rec if isinstance(rec, dict) and rec.get("fingerprint") == fingerprint else None
 
 
-def _prepare_out(sweep: Sweep, out) -> Path:
+def _check_out(sweep: Sweep, out) -> Path:
+    """Check the output directory without writing into it: writable, and new, empty or
+    holding this sweep's records (another sweep's, or other files, are refused)."""
     out = check_writable(out)
     fp = sweep.fingerprint()
     meta = out / "sweep.json"
@@ -57,10 +59,17 @@ def _prepare_out(sweep: Sweep, out) -> Path:
         elif any(p for p in out.iterdir() if not p.name.startswith(".")):
             raise ValueError(f"out: {out} exists and is not a sweep directory (no sweep.json); "
                              "choose a new or empty directory")
+    return out
+
+
+def _prepare_out(sweep: Sweep, out) -> Path:
+    """Check the output directory (:func:`_check_out`), then make its sub-directories and
+    remove the temporary files of a killed run."""
+    out = _check_out(sweep, out)
     for sub in ("", "points", "trajectories"):
         (out / sub).mkdir(parents=True, exist_ok=True)
-    for d in (out / "points", out / "trajectories"):  # leftovers of a killed run
-        for p in d.glob(".*.tmp"):
+    for d in [out / "points", out / "trajectories", out / "audit", *out.glob("passes/*")]:
+        for p in d.glob(".*.tmp"):  # leftovers of a killed run
             p.unlink(missing_ok=True)
     return out
 
@@ -83,7 +92,7 @@ def _differences(sweep: Sweep, there: dict, most: int = 4) -> str:
             found.append((path, a, b))
 
     walk(mine, theirs, "")
-    skip = {"continuation_order", "chunks"}  # follow from axes, points and chunk_size
+    skip = {"continuation_order", "chunks", "audited_points"}  # follow from the settings
     found = [f for f in found if f[0] not in skip]
 
     def short(v):
@@ -99,32 +108,32 @@ def _differences(sweep: Sweep, there: dict, most: int = 4) -> str:
                                 f"{sweep.fingerprint()}"
 
 
-def _load_records(sweep: Sweep, out: Path, stems: dict) -> dict[int, dict]:
+def _load_records(sweep: Sweep, out: Path, stems: dict, d: str = "points",
+                  which=None) -> dict[int, dict]:
+    """This sweep's records in ``out/d`` (of the points ``which``, default all)."""
     fp = sweep.fingerprint()
     recs = {}
-    for i, stem in stems.items():
-        rec = _read_record(out / "points" / f"{stem}.json", fp)
+    for i in (stems if which is None else which):
+        rec = _read_record(out / d / f"{stems[i]}.json", fp)
         if rec is not None:
             recs[i] = rec
     return recs
 
 
-
-def _new_records(out: Path, stems: dict, have: dict, fp: str) -> list[dict]:
-    """Records a worker wrote since the last look (progress of the local executors)."""
+def _new_records(out: Path, stems: dict, have: dict, fp: str, d: str = "points") -> list[dict]:
+    """Records a worker wrote in ``out/d`` since the last look (progress of the executors)."""
     names = {f"{s}.json": i for i, s in stems.items() if i not in have}
     found = []
     try:
-        listing = os.listdir(out / "points")
+        listing = os.listdir(out / d)
     except OSError:
         return found
     for nm in sorted(listing):
         if nm in names:
-            rec = _read_record(out / "points" / nm, fp)
+            rec = _read_record(out / d / nm, fp)
             if rec is not None:
                 found.append(rec)
     return found
-
 
 
 def _versions() -> dict:

@@ -19,10 +19,18 @@ import pandas as pd
 
 from ocp.io import RESULT_DIGITS, to_json_safe
 from ocp.optimal.strike import VerifyOptions
-from ocp.sweep.executors import EXECUTORS, _run_dask, _run_local
+from ocp.sweep.executors import EXECUTORS, _executor
+from ocp.sweep.improve import Improver, _speed
 from ocp.sweep.plots import plot_sweep
-from ocp.sweep.points import _solve_chunk
-from ocp.sweep.records import _atomic_write, _load_records, _prepare_out, _stem, _versions
+from ocp.sweep.records import (
+    _atomic_write,
+    _check_out,
+    _load_records,
+    _new_records,
+    _prepare_out,
+    _stem,
+    _versions,
+)
 from ocp.sweep.spec import Sweep, _integer
 from ocp.sweep.table import _table
 
@@ -53,23 +61,43 @@ class _Log:
 
 
 
+def _settings(sweep: Sweep) -> dict:
+    return dict(n_starts=sweep.n_starts, n_screen=sweep.n_screen, seed=sweep.seed,
+                n_verify=sweep.n_verify, continued_starts=sweep.continued_starts,
+                continued_screen=sweep.continued_screen, audit_starts=sweep.audit_starts,
+                audit_screen=sweep.audit_screen,
+                verify=dataclasses.asdict(sweep.verify or VerifyOptions()))
+
+
 def _tasks(sweep: Sweep, out: Path | None, records: dict, stems: dict) -> list[dict]:
-    settings = dict(n_starts=sweep.n_starts, n_screen=sweep.n_screen, seed=sweep.seed,
-                    n_verify=sweep.n_verify, continued_starts=sweep.continued_starts,
-                    continued_screen=sweep.continued_screen,
-                    verify=dataclasses.asdict(sweep.verify or VerifyOptions()))
+    settings = _settings(sweep)
     tasks = []
     for c, chunk in enumerate(sweep.chunks):
         if all(i in records for i in chunk):
             continue
         tasks.append(dict(
-            chunk=c, config=sweep.ocp_config(), settings=settings, fingerprint=sweep.fingerprint(),
+            kind="chunk", key=f"chunk-{c}", chunk=c, config=sweep.ocp_config(), settings=settings,
+            fingerprint=sweep.fingerprint(),
             sensitivities=sweep.sensitivities, out=None if out is None else str(out),
             stems={i: stems[i] for i in chunk},
             known={i: records[i] for i in chunk if i in records},
             points=[(i, sweep.point(i), sweep.problems[i], sweep.warm_from[i]) for i in chunk]))
     return tasks
 
+
+def _point_task(sweep: Sweep, out: Path, stems: dict, kind: str, i: int, d: str,
+                sources=(), current_speed=None, pass_=None) -> dict:
+    """An audit or neighbour-pass task of point ``i`` (records in ``out/d``)."""
+    chunk = next(c for c, ch in enumerate(sweep.chunks) if i in ch)
+    t = dict(kind=kind, key=f"{d.replace('/', '-')}-point-{i}", chunk=chunk, point=i, dir=d,
+             config=sweep.ocp_config(), settings=_settings(sweep), fingerprint=sweep.fingerprint(),
+             sensitivities=sweep.sensitivities, out=str(out), stem=stems[i],
+             params=sweep.point(i), problem=sweep.problems[i])
+    if kind == "pass":
+        t.update({"pass": pass_, "sources": list(sources), "current_speed": current_speed,
+                  "inputs": json.loads(json.dumps(to_json_safe(
+                      {"current_speed": current_speed, "sources": [j for j, _ in sources]})))})
+    return t
 
 
 def run_sweep(sweep: Sweep, out, executor: str = "local", workers: int | None = None,
@@ -133,6 +161,18 @@ def run_sweep(sweep: Sweep, out, executor: str = "local", workers: int | None = 
         if workers is not None:
             raise ValueError("workers: an existing Dask cluster has its own workers; give "
                              "scheduler or workers, not both")
+    out = _check_out(sweep, out)  # nothing is written into out before the executor is ready
+    P = len(sweep)
+    n_workers = workers or os.cpu_count() or 1
+    log = _Log(sweep, progress)
+    ex = _executor(executor, min(n_workers, P), scheduler, log)
+    try:
+        return _run(sweep, out, ex, executor, n_workers, scheduler, log, plots)
+    finally:
+        ex.close()
+
+
+def _run(sweep, out, ex, executor, n_workers, scheduler, log, plots) -> pd.DataFrame:
     out = _prepare_out(sweep, out)
     fp = sweep.fingerprint()
     P = len(sweep)
@@ -142,44 +182,99 @@ def run_sweep(sweep: Sweep, out, executor: str = "local", workers: int | None = 
     meta = {"fingerprint": fp, "sweep": sweep.to_dict(), "versions": _versions(),
             "ocp_version": __version__, "points": P}
     _atomic_write(out / "sweep.json", json.dumps(to_json_safe(meta), indent=2, allow_nan=False) + "\n")
-    records = _load_records(sweep, out, stems)
+    ex.attach(out, stems)
+    state = {"points": _load_records(sweep, out, stems),
+             "audit": _load_records(sweep, out, stems, "audit", sweep.audited)}
+    records, audits = state["points"], state["audit"]
     resumed = len(records)
-    log = _Log(sweep, progress)
     tasks = _tasks(sweep, out, records, stems)
-    n_workers = workers or os.cpu_count() or 1
+    tasks += [_point_task(sweep, out, stems, "audit", i, "audit") for i in sweep.audited
+              if i not in audits]
     todo = P - resumed
     log.say(f"{P} points in {len(sweep.chunks)} chunks" + (f"; {resumed} found in {out}, "
-            f"{todo} to compute" if resumed else "") + (f"; {executor} executor" if todo else ""))
+            f"{todo} to compute" if resumed else "") + (f"; {executor} executor" if todo else "")
+            + (f"; audit at {len(sweep.audited)} points ({len(sweep.audited) - len(audits)} to "
+               "compute)" if sweep.audited else ""))
+
+    def poll(dirs):
+        def look():
+            for d in dirs:
+                for rec in _new_records(out, stems, state.setdefault(d, {}), fp, d):
+                    take_one(d, rec)
+        return look
+
+    def take_one(d, rec):
+        have = state.setdefault(d, {})
+        if rec["point"] in have:
+            return
+        have[rec["point"]] = rec
+        if d == "points":
+            log.point(rec, todo)
+        elif d == "audit":
+            log.say(f"audit of point {rec['point']}: {_speed(rec):.4f} m/s")
+
+    def take(results):
+        for d, _, rec, _ in results:
+            take_one(d, rec)
+
     t0 = time.perf_counter()
     if tasks:
-        if executor == "serial":
-            def on_point(rec):
-                records[rec["point"]] = rec
-                log.point(rec, todo)
-
-            for t in tasks:
-                _solve_chunk(t, on_point)
-        elif executor == "local":
-            _run_local(tasks, n_workers, out, stems, records, log, todo, fp)
-        else:
-            _run_dask(tasks, n_workers, scheduler, out, stems, records, log, todo, fp)
-    wall = time.perf_counter() - t0
+        ex.run(tasks, poll(["points", "audit"]), take)
     records.update(_load_records(sweep, out, stems))  # anything written by a retried task
+    audits.update(_load_records(sweep, out, stems, "audit", sweep.audited))
     missing = [i for i in range(P) if i not in records]
+    missing += [f"audit {i}" for i in sweep.audited if i not in audits]
     if missing:
         raise RuntimeError(f"points {missing} have no record after the run; run the sweep again")
-    table = _table(sweep, records)
+
+    def run_stage(d, stage_tasks):
+        have = _load_records(sweep, out, stems, d, [t["point"] for t in stage_tasks])
+        state[d] = {i: r for i, r in have.items() if "inputs" in r}
+        todo_tasks = [t for t in stage_tasks
+                      if state[d].get(t["point"], {}).get("inputs") != t["inputs"]]
+        if todo_tasks:
+            ex.run(todo_tasks, lambda: None, take)
+        state[d].update(_load_records(sweep, out, stems, d, [t["point"] for t in todo_tasks]))
+        return state[d]
+
+    task = lambda kind, i, d, **kw: _point_task(sweep, out, stems, kind, i, d, **kw)  # noqa: E731
+    imp = Improver(sweep, run_stage, task, dict(records), log)
+    imp.neighbour_passes(set(range(P)))
+    gaps = imp.audit(audits) if sweep.audited else {}
+    wall = time.perf_counter() - t0
+    rows = {}
+    for i in range(P):
+        row = dict(imp.current[i]["row"], point=i, chunk=records[i]["row"]["chunk"])
+        row["audit_speed"], row["audit_gap"] = gaps.get(i, (float("nan"), float("nan")))
+        rows[i] = {"row": row}
+        if imp.source[i] != "points":  # the adopted optimum's trajectory
+            src = out / imp.source[i] / f"{stems[i]}.csv"
+            if src.exists():
+                _atomic_write(out / "trajectories" / f"{stems[i]}.csv", src.read_text())
+    table = _table(sweep, rows)
     _atomic_write(out / "sweep.csv", table.to_csv(index=False, float_format=f"%.{RESULT_DIGITS}g"))
     if plots:
         plot_sweep(table, sweep, out)
     meta["run"] = {"executor": executor, "workers": None if executor == "serial" else
                    (n_workers if scheduler is None else "cluster"), "scheduler": scheduler,
                    "computed": P - resumed, "resumed": resumed, "wall_time_s": wall,
-                   "point_wall_time_s": {str(i): records[i]["timing"]["wall_s"] for i in range(P)}}
+                   "point_wall_time_s": {str(i): records[i]["timing"]["wall_s"] for i in range(P)},
+                   "neighbour_passes": imp.passes,
+                   "adopted": {str(i): imp.current[i]["row"]["found_by"] for i in range(P)
+                               if imp.source[i] != "points"},
+                   "audit": {"points": list(sweep.audited),
+                             "speed_m_s": {str(i): g[0] for i, g in gaps.items()},
+                             "gap": {str(i): g[1] for i, g in gaps.items()},
+                             "warnings": imp.warnings},
+                   "dask_workers_lost": list(ex.lost)}
+    if ex.lost:
+        log.say(f"WARNING: {len(ex.lost)} Dask worker(s) left while the sweep ran "
+                f"({', '.join(ex.lost)}); their tasks were re-run on the other workers (the "
+                "table is complete; see run.dask_workers_lost in sweep.json)")
     _atomic_write(out / "sweep.json", json.dumps(to_json_safe(meta), indent=2, allow_nan=False) + "\n")
     verified = int(table["success"].sum())
     log.say(f"{verified}/{P} points verified; {P - resumed} computed in {wall:.1f} s -> "
             f"{out / 'sweep.csv'}")
-    table.attrs.update(computed=P - resumed, resumed=resumed, wall_time_s=wall)
+    table.attrs.update(computed=P - resumed, resumed=resumed, wall_time_s=wall,
+                       dask_workers_lost=list(ex.lost), audit_warnings=list(imp.warnings))
     return table
-

@@ -21,10 +21,10 @@ from ocp.io import to_json_safe
 from ocp.optimal.parameters import parameter_names, parameter_unit, set_parameters
 from ocp.optimal.problem import StrikeProblem
 from ocp.optimal.strike import VerifyOptions
-from ocp.sweep.order import plan
+from ocp.sweep.order import audit_points, neighbours, plan
 
 #: Version of the point records' layout (part of the fingerprint).
-_RECORD_VERSION = 1
+_RECORD_VERSION = 2
 
 
 def _integer(value, name: str, lo: int) -> int:
@@ -90,6 +90,23 @@ class Sweep:
         Points per chunk of the continuation order (default 8): the unit of distribution.
     max_warm : int
         Most neighbours' optima used as warm starts of a point (default 2).
+    neighbour_passes : int
+        Most passes of continuation in both directions (default 4; 0: none): after the
+        chunks, every point is re-solved from its neighbours' optima on both sides (across
+        chunks), and a verified improvement (> 1e-4 relative) is adopted; a pass re-solves
+        only the points next to one that improved in the pass before, until none improves.
+        The same again after the audit adopted a better optimum.
+    audit_starts : int
+        Seeded starts of the audit (default 32; 0: no audit): an independent full search at
+        the audited points, from a random stream no other search of the sweep uses.
+    audit_screen : int
+        Profiles screened by the audit (default 400).
+    audit_every : int
+        The audited points: the ends of the continuation order and every
+        ``audit_every``-th point along it (default 4; 1: every point). Where the audit beats
+        the sweep (relative gap > 1e-4) a warning says so and its optimum is adopted (then
+        propagated by the neighbour passes); the table's ``audit_speed`` and ``audit_gap``
+        columns report it (NaN where not audited).
     solver_options : dict, optional
         IPOPT settings of the :class:`~ocp.optimal.strike.StrikeOCP` (see
         :class:`~ocp.optimal.transcription.SolverSettings`).
@@ -116,6 +133,10 @@ class Sweep:
     continued_screen: int | None = None
     chunk_size: int = 8
     max_warm: int = 2
+    neighbour_passes: int = 4
+    audit_starts: int = 32
+    audit_screen: int = 400
+    audit_every: int = 4
     solver_options: dict | None = None
 
     def __post_init__(self) -> None:
@@ -123,7 +144,9 @@ class Sweep:
         if not isinstance(self.base, StrikeProblem):
             raise TypeError(f"base: expected an ocp.StrikeProblem, got {type(self.base).__name__}")
         for name, lo in (("N", 1), ("degree", 1), ("n_starts", 1), ("n_screen", 0), ("seed", 0),
-                         ("n_verify", 1), ("chunk_size", 1), ("max_warm", 0)):
+                         ("n_verify", 1), ("chunk_size", 1), ("max_warm", 0),
+                         ("neighbour_passes", 0), ("audit_starts", 0), ("audit_screen", 0),
+                         ("audit_every", 1)):
             set_(name, _integer(getattr(self, name), name, lo))
         cs = max(2, self.n_starts // 4) if self.continued_starts is None else self.continued_starts
         set_("continued_starts", _integer(cs, "continued_starts", 1))
@@ -232,6 +255,9 @@ class Sweep:
         object.__setattr__(self, "_order", order)
         object.__setattr__(self, "_chunks", chunks)
         object.__setattr__(self, "_warm_from", warm_from)
+        object.__setattr__(self, "_neighbours", neighbours(len(self._values), self._shape))
+        object.__setattr__(self, "_audited", audit_points(order, self.audit_every)
+                           if self.audit_starts else ())
 
     # -- views -------------------------------------------------------------------
     @property
@@ -269,6 +295,16 @@ class Sweep:
         """For each point, the neighbours (solved before it in its chunk) whose optima warm-start it."""
         return dict(self._warm_from)
 
+    @property
+    def neighbours(self) -> dict[int, tuple[int, ...]]:
+        """For each point, its neighbours on both sides (across chunks): the neighbour passes'."""
+        return dict(self._neighbours)
+
+    @property
+    def audited(self) -> tuple[int, ...]:
+        """The points the audit searches (none when ``audit_starts`` is 0)."""
+        return self._audited
+
     def __len__(self) -> int:
         return len(self._values)
 
@@ -299,6 +335,9 @@ class Sweep:
             "n_screen": self.n_screen, "seed": self.seed, "n_verify": self.n_verify,
             "continued_starts": self.continued_starts, "continued_screen": self.continued_screen,
             "chunk_size": self.chunk_size, "max_warm": self.max_warm,
+            "neighbour_passes": self.neighbour_passes, "audit_starts": self.audit_starts,
+            "audit_screen": self.audit_screen, "audit_every": self.audit_every,
+            "audited_points": list(self._audited),
             "verify": dataclasses.asdict(self.verify or VerifyOptions()),
             "sensitivities": self.sensitivities, "solver_options": self.solver_options,
             "continuation_order": list(self._order), "chunks": [list(c) for c in self._chunks],

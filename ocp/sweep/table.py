@@ -17,7 +17,7 @@ TABLE_COLUMNS = (
     "hand_speed_final", "horizon_s", "resim_rel_error", "state_rel_dev", "mesh_intervals",
     "iterations", "starts", "starts_converged", "starts_rejected", "distinct_optima",
     "warm_starts", "warm_from", "chosen_start_kind", "whip_share", "distal_transfer_J",
-    "distal_energy_gain_J", "rate_limit_active",
+    "distal_energy_gain_J", "rate_limit_active", "found_by", "audit_speed", "audit_gap",
 )
 
 
