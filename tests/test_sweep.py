@@ -36,7 +36,8 @@ def base_problem():
 
 def make_sweep(**kw):
     settings = dict(base=base_problem(), axes={"tau_max.elbow": ELBOW}, N=16, n_starts=3,
-                    n_screen=0, continued_starts=1, chunk_size=2, seed=3)
+                    n_screen=0, continued_starts=1, chunk_size=2, seed=3, audit_starts=3,
+                    audit_screen=0, audit_every=3)  # a small audit at points 0, 3, 5
     settings.update(kw)
     return Sweep(**settings)
 
@@ -233,10 +234,11 @@ def test_resume_after_sigkill_computes_only_the_missing_points(reference, tmp_pa
     assert again.attrs["computed"] == 0
 
 
-def test_dask_worker_killed_mid_sweep_the_sweep_finishes(reference, tmp_path):
+def test_dask_worker_killed_mid_sweep_the_sweep_finishes(reference, tmp_path, capfd):
     """SIGKILL a busy worker of a 2-worker LocalCluster once some records exist: Dask
     reruns its chunk elsewhere, the rerun resumes from the chunk's records, and the table
-    is complete and identical to the uninterrupted run."""
+    is complete and identical to the uninterrupted run; the log and sweep.json say that the
+    worker left and its tasks were re-run."""
     import logging
 
     from distributed import Client, LocalCluster
@@ -265,7 +267,7 @@ def test_dask_worker_killed_mid_sweep_the_sweep_finishes(reference, tmp_path):
         th = threading.Thread(target=killer, daemon=True)
         th.start()
         table = run_sweep(make_sweep(), out, executor="dask", scheduler=cluster.scheduler_address,
-                          progress=False)
+                          progress=True)
         th.join(timeout=5)
     finally:
         client.close()
@@ -273,6 +275,13 @@ def test_dask_worker_killed_mid_sweep_the_sweep_finishes(reference, tmp_path):
     assert killed, "no worker was killed (the sweep ended first)"
     assert len(table) == len(ELBOW) and table["success"].all()
     assert (out / "sweep.csv").read_bytes() == ref
+    # the user is told: a worker left and its tasks were re-run (log and sweep.json)
+    meta = json.loads((out / "sweep.json").read_text())
+    assert killed[0][0] in meta["run"]["dask_workers_lost"], meta["run"]["dask_workers_lost"]
+    assert killed[0][0] in table.attrs["dask_workers_lost"]
+    err = capfd.readouterr().err
+    assert f"dask worker {killed[0][0]} left the cluster while the sweep ran" in err
+    assert "their tasks were re-run on the other workers" in err
 
 
 def test_explicit_points_sweep(tmp_path):
@@ -424,6 +433,27 @@ def test_an_unreachable_scheduler_is_one_bounded_error(tmp_path, monkeypatch):
         run_sweep(make_sweep(), tmp_path / "d", executor="dask", scheduler=f"tcp://127.0.0.1:{port}",
                   progress=False)
     assert time.perf_counter() - t0 < 20  # 2 s of connecting, plus Dask's own start-up
+    assert not (tmp_path / "d").exists()  # connected before anything is written
+
+
+def test_a_scheduler_without_workers_is_refused_before_anything_is_written(tmp_path, monkeypatch):
+    """A scheduler with no worker: one StudyError after the (shortened) timeout, and the
+    output directory is not created (no points/, trajectories/ or sweep.json)."""
+    import logging
+
+    import ocp.sweep.executors as sweep_mod
+
+    distributed = pytest.importorskip("distributed")
+    monkeypatch.setattr(sweep_mod, "DASK_CONNECT_TIMEOUT_S", 2.0)
+    cluster = distributed.LocalCluster(n_workers=0, processes=False, dashboard_address=None,
+                                       silence_logs=logging.CRITICAL)
+    try:
+        with pytest.raises(StudyError, match=r"has no worker after 2 s; start some"):
+            run_sweep(make_sweep(), tmp_path / "d", executor="dask",
+                      scheduler=cluster.scheduler_address, progress=False)
+    finally:
+        cluster.close()
+    assert not (tmp_path / "d").exists()
 
 
 class _FakeClient:
