@@ -68,12 +68,22 @@ SCENARIO = "opt_elbow_15_rom"
 
 DEFAULTS = {
     # continued_starts = n_starts: the full seeded search at every point besides the warm
-    # starts (a reduced one can miss a strategy switch between neighbours)
-    "full": dict(paper=dict(N=40, n_starts=8, n_screen=200, chunk_size=8, max_N=320, continued_starts=8),
-                 human=dict(N=24, n_starts=4, n_screen=60, chunk_size=4, max_N=120, continued_starts=4),
+    # starts (a reduced one can miss a strategy switch between neighbours); after the chunks,
+    # neighbour passes in both directions and an independent audit (32 starts, 400 screened
+    # profiles, its own random stream) at the ends and every 4th point -- every point of
+    # paper_mass, where 8 starts and one-way continuation missed the optimum at 0.3125 and
+    # 0.375 kg (26.47 and 24.62 m/s against 32.04 and 27.73 m/s)
+    "full": dict(paper=dict(N=40, n_starts=8, n_screen=200, chunk_size=8, max_N=320, continued_starts=8,
+                            audit_starts=32, audit_screen=400, audit_every=4),
+                 human=dict(N=24, n_starts=4, n_screen=60, chunk_size=4, max_N=120, continued_starts=4,
+                            audit_starts=16, audit_screen=120, audit_every=4),
+                 audit_every={"paper_mass": 1},
                  paper_elbow=16, paper_mass=13, human_strength=8, human_mass=5),
-    "quick": dict(paper=dict(N=20, n_starts=2, n_screen=0, chunk_size=2, max_N=80),
-                  human=dict(N=16, n_starts=2, n_screen=0, chunk_size=2, max_N=64),
+    "quick": dict(paper=dict(N=20, n_starts=2, n_screen=0, chunk_size=2, max_N=80,
+                             audit_starts=3, audit_screen=0),
+                  human=dict(N=16, n_starts=2, n_screen=0, chunk_size=2, max_N=64,
+                             audit_starts=3, audit_screen=0),
+                  audit_every={},
                   paper_elbow=4, paper_mass=3, human_strength=3, human_mass=0),
 }
 
@@ -94,26 +104,29 @@ def human_problem() -> StrikeProblem:
 def sweeps(cfg: dict, seed: int) -> dict[str, Sweep]:
     paper, human = paper_problem(), human_problem()
 
-    def settings(kind):
+    def settings(kind, name):
         s = dict(cfg[kind])
         max_N = s.pop("max_N")
+        if name in cfg["audit_every"]:
+            s["audit_every"] = cfg["audit_every"][name]
         return dict(s, seed=seed, verify=VerifyOptions(max_N=max_N), sensitivities=True)
 
     out = {}
     if cfg["paper_elbow"]:
         e0 = get_parameter(paper, "tau_max.elbow")
         out["paper_elbow"] = Sweep(base=paper, axes={
-            "tau_max.elbow": np.linspace(0.0, 1.5 * e0, cfg["paper_elbow"])}, **settings("paper"))
+            "tau_max.elbow": np.linspace(0.0, 1.5 * e0, cfg["paper_elbow"])},
+            **settings("paper", "paper_elbow"))
     if cfg["paper_mass"]:
         out["paper_mass"] = Sweep(base=paper, points=mass_points(
-            paper, np.linspace(0.5, 2.0, cfg["paper_mass"])), **settings("paper"))
+            paper, np.linspace(0.5, 2.0, cfg["paper_mass"])), **settings("paper", "paper_mass"))
     if cfg["human_strength"]:
         out["human_strength"] = Sweep(base=human, axes={
             "actuators.elbow.strength": np.linspace(0.1, 1.5, cfg["human_strength"])},
-            **settings("human"))
+            **settings("human", "human_strength"))
     if cfg["human_mass"]:
         out["human_mass"] = Sweep(base=human, points=mass_points(
-            human, np.linspace(0.5, 1.5, cfg["human_mass"])), **settings("human"))
+            human, np.linspace(0.5, 1.5, cfg["human_mass"])), **settings("human", "human_mass"))
     return out
 
 
@@ -160,16 +173,52 @@ def describe(name: str, sw: Sweep, table) -> list[str]:
              f"{hi[x]:.4g}{u} the optimum goes from {lo['speed_final']:.3f} to "
              f"{hi['speed_final']:.3f} m/s and the whip share from {lo['whip_share']:.3f} to "
              f"{hi['whip_share']:.3f}.", ""]
-    d = np.diff(t["speed_final"].to_numpy(float))
-    lines += [f"Speed changes monotonically along the sweep: {bool(np.all(d >= 0) or np.all(d <= 0))} "
-              f"(largest step against the trend {against_trend(d):.3g} m/s).", ""]
-    jumps = np.flatnonzero(np.abs(np.diff(t["whip_share"].to_numpy(float))) > 0.1)
+    speed = t["speed_final"].to_numpy(float)
+    d = np.diff(speed)
+    trend = "rises" if d.sum() > 0 else "falls"
+    worst = against_trend(d)
+    lines += [f"The speed {trend} along the sweep" + (
+        " at every step." if worst == 0.0 else
+        f" overall, with {int((np.sign(d) == -np.sign(d.sum())).sum())} steps against that trend "
+        f"(the largest {worst:.3g} m/s): the optimum is not a monotonic function of {x} "
+        "there.") + f" Largest step between neighbours: {np.abs(d).max():.3g} m/s "
+        f"({100 * np.abs(d / speed[:-1]).max():.1f} %).", ""]
+    share = t["whip_share"].to_numpy(float)
+    jumps = np.flatnonzero(np.abs(np.diff(share)) > 0.1)
     if jumps.size:
-        at = ", ".join(f"{t[x].iloc[j]:.4g} -> {t[x].iloc[j + 1]:.4g}" for j in jumps)
-        lines += [f"The whip share jumps by more than 0.1 between neighbouring points ({at}) while "
-                  "the speed changes smoothly: there the optimum switches between strategies of "
-                  "nearly equal speed that use the elbow differently, so the share of a single "
-                  "optimum is not a smooth function of the parameter.", ""]
+        steps = [f"{t[x].iloc[j]:.4g} -> {t[x].iloc[j + 1]:.4g}{u} (share {share[j]:.2f} -> "
+                 f"{share[j + 1]:.2f}, speed {speed[j]:.2f} -> {speed[j + 1]:.2f} m/s, "
+                 f"{100 * (speed[j + 1] - speed[j]) / speed[j]:+.1f} %)" for j in jumps]
+        close = [j for j in jumps if abs(speed[j + 1] - speed[j]) <= 0.01 * abs(speed[j])]
+        lines += ["The whip share jumps by more than 0.1 between neighbouring points: "
+                  + "; ".join(steps) + ". There the optimum changes strategy: the neighbouring "
+                  "optima use the elbow differently. "
+                  + (f"At {len(close)} of these steps the speed changes by at most 1 %: "
+                     "strategies of nearly equal speed, so the share of a single optimum is not "
+                     "a smooth function of the parameter there. " if close else "")
+                  + (f"At {jumps.size - len(close)} of them the speed changes by more than 1 % "
+                     "too: the strategies are not of nearly equal speed, the faster one takes "
+                     "over. " if jumps.size > len(close) else ""), ""]
+    if sw.audited:
+        aud = t[t["audit_speed"].notna()]
+        beat = aud[aud["audit_gap"] > 1e-4]
+        lines += [f"Audit: an independent search ({sw.audit_starts} starts, {sw.audit_screen} "
+                  f"screened profiles, its own random stream) at {len(aud)} of {len(t)} points "
+                  "(docs/sweeps.md). "
+                  + (f"It beat the sweep's own search and continuation at {len(beat)} points ("
+                     + ", ".join(f"{r[x]:.4g}{u}: {r['audit_speed']:.3f} m/s, gap "
+                                 f"{r['audit_gap']:.1%}" for _, r in beat.iterrows())
+                     + "), whose optima were adopted and passed on to their neighbours. "
+                     if len(beat) else "It found no faster optimum than the sweep's. ")
+                  + "Every audited point's optimum is at least the audit's: "
+                  + str(bool((aud["speed_final"] >= (1 - 1e-4) * aud["audit_speed"]).all()))
+                  + ".", ""]
+    moved = t[t["found_by"].astype(str).str.startswith("pass")]
+    if len(moved):
+        lines += [f"Neighbour passes (re-solving each point from its neighbours' optima on both "
+                  f"sides) improved {len(moved)} points: "
+                  + ", ".join(f"{r[x]:.4g}{u} ({r['found_by']})" for _, r in moved.iterrows())
+                  + ".", ""]
     if sw.base.free_time:
         lo_T, hi_T = sw.base.horizon_bounds
         at_bound = int(((t["horizon_s"] - lo_T).abs() <= 1e-6 * hi_T).sum()
@@ -184,7 +233,7 @@ def describe(name: str, sw: Sweep, table) -> list[str]:
         lines += [f"Largest elasticities at {x} = {mid[x]:.4g}{u} (% speed per % parameter, from the "
                   "NLP's multipliers; every point's are the `elasticity[...]` columns of "
                   "sweep.csv): " + ", ".join(f"{k} {v:+.2f}" for k, v in top) + ".", ""]
-    cols = [x, "speed_final", "whip_share", "horizon_s", "status", "chosen_start_kind",
+    cols = [x, "speed_final", "whip_share", "horizon_s", "status", "found_by", "audit_speed",
             "mesh_intervals"]
     lines += ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for _, r in t.iterrows():
@@ -199,7 +248,9 @@ def write_report(path: Path, tables: dict, cfg: dict, quick: bool, wall: float) 
         L += ["**Quick mode**: few points, few starts, coarse meshes; a smoke test, not results.", ""]
     L += ["Every point is a verified optimum (re-simulated by CVODES, mesh refined until speed and "
           "states agree to 1 %), found by a seeded multi-start with warm starts from the "
-          "neighbouring points' optima (continuation along the sweep; docs/sweeps.md). The whip "
+          "neighbouring points' optima (continuation along the sweep), then re-solved from its "
+          "neighbours' optima on both sides until none improves, and checked at the audited "
+          "points against an independent search (docs/sweeps.md). The whip "
           "share is the energy passed to the forearm through the elbow over the forearm's energy "
           "gain (1: all of it is whip, the elbow's own torque does no net work on the forearm).",
           "", f"Settings: {cfg['paper']} (paper's arm), {cfg['human']} (human arm); "

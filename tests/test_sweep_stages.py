@@ -11,10 +11,10 @@ import shutil
 
 import numpy as np
 import pytest
+from test_sweep import make_sweep
 
 from ocp.sweep import run_sweep
 from ocp.sweep.improve import Improver
-from test_sweep import make_sweep
 
 
 def thin(**kw):
