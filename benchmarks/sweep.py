@@ -10,7 +10,8 @@ the stream ``seed_sequence(0, i)`` in both):
   this process), as one would write today;
 * **ours**: ``run_sweep`` with 2 local worker processes (the NLP built once per worker,
   continuation along the grid: warm starts from the neighbours' optima plus
-  ``continued_starts`` seeded starts), then again with 1 worker.
+  ``continued_starts`` seeded starts, then neighbour passes in both directions; no
+  audit), then again with 1 worker.
 
 Prints both wall times, the largest shortfall of ours against the naive loop's optimum at
 any point (it must not exceed 0.1 %), whether the 1- and 2-worker tables are identical,
@@ -74,8 +75,10 @@ def main(argv=None) -> int:
     sc = next(s for s in canonical_scenarios() if s.name == SCENARIO)
     base = sc.problem(chain, t_star)
     chunk = {} if args.chunk_size is None else {"chunk_size": args.chunk_size}
+    # no audit: it is a second, independent full search at every 4th point, which the naive
+    # loop does not have (the neighbour passes are part of ours and stay)
     sweep = Sweep(base=base, axes={"tau_max.elbow": np.linspace(0.0, 30.0, args.points)}, **SETTINGS,
-                  **chunk)
+                  audit_starts=0, **chunk)
     scratch = Path(args.out or tempfile.mkdtemp(prefix="ocp-sweep-bench-"))
     print(f"sweep benchmark: {SCENARIO}, tau_max.elbow 0-30 N m, {len(sweep)} points; {SETTINGS}; "
           f"{sweep!r}")

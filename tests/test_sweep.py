@@ -290,7 +290,8 @@ def test_explicit_points_sweep(tmp_path):
     base = base_problem()
     pts = [{"chain.forearm_hand.mass_kg": m, "chain.forearm_hand.inertia_kgm2": 0.02 * m / 0.5}
            for m in (0.75, 0.5)]
-    sw = Sweep(base=base, points=pts, N=16, n_starts=2, n_screen=0, continued_starts=1)
+    sw = Sweep(base=base, points=pts, N=16, n_starts=2, n_screen=0, continued_starts=1,
+               audit_starts=0)  # the continuation alone (a default audit adopts a faster optimum)
     assert sw.problems[0].chain.segments[1].inertia == pytest.approx(0.03)
     table = run_sweep(sw, tmp_path / "pts", executor="serial", progress=False)
     assert list(table.columns[:3]) == ["point", "chain.forearm_hand.mass_kg",
@@ -434,26 +435,6 @@ def test_an_unreachable_scheduler_is_one_bounded_error(tmp_path, monkeypatch):
                   progress=False)
     assert time.perf_counter() - t0 < 20  # 2 s of connecting, plus Dask's own start-up
     assert not (tmp_path / "d").exists()  # connected before anything is written
-
-
-def test_a_scheduler_without_workers_is_refused_before_anything_is_written(tmp_path, monkeypatch):
-    """A scheduler with no worker: one StudyError after the (shortened) timeout, and the
-    output directory is not created (no points/, trajectories/ or sweep.json)."""
-    import logging
-
-    import ocp.sweep.executors as sweep_mod
-
-    distributed = pytest.importorskip("distributed")
-    monkeypatch.setattr(sweep_mod, "DASK_CONNECT_TIMEOUT_S", 2.0)
-    cluster = distributed.LocalCluster(n_workers=0, processes=False, dashboard_address=None,
-                                       silence_logs=logging.CRITICAL)
-    try:
-        with pytest.raises(StudyError, match=r"has no worker after 2 s; start some"):
-            run_sweep(make_sweep(), tmp_path / "d", executor="dask",
-                      scheduler=cluster.scheduler_address, progress=False)
-    finally:
-        cluster.close()
-    assert not (tmp_path / "d").exists()
 
 
 class _FakeClient:

@@ -1,5 +1,6 @@
 """A sweep's later stages (ocp.sweep.improve, ocp.sweep.stages): neighbour passes in both
-directions across chunks, the independent audit, and resuming partly recorded chunks.
+directions across chunks, the independent audit, resuming partly recorded chunks, and a
+Dask scheduler without workers refused before anything is written.
 
 The sweeps are small (6 points, a 16-interval mesh); ``n_starts = 1`` and chunks of one
 point make each point's own search deliberately thin (the free strike's profile only), so
@@ -13,6 +14,7 @@ import numpy as np
 import pytest
 from test_sweep import make_sweep
 
+from ocp.io import StudyError
 from ocp.sweep import run_sweep
 from ocp.sweep.improve import Improver
 
@@ -167,3 +169,24 @@ def test_a_partly_recorded_chunk_is_completed_on_resume(tmp_path):
         assert (part / "points" / f"point_{i:04d}.json").exists(), f"point {i} never computed"
     assert {i: (part / "points" / f"point_{i:04d}.json").read_bytes() for i in keep} == kept
     assert (part / "sweep.csv").read_bytes() == ref
+
+
+def test_a_scheduler_without_workers_is_refused_before_anything_is_written(tmp_path, monkeypatch):
+    """A scheduler with no worker: one StudyError after the (shortened) timeout, and the
+    output directory is not created (no points/, trajectories/ or sweep.json)."""
+    import logging
+
+    import ocp.sweep.executors as sweep_mod
+
+    distributed = pytest.importorskip("distributed")
+    monkeypatch.setattr(sweep_mod, "DASK_CONNECT_TIMEOUT_S", 2.0)
+    cluster = distributed.LocalCluster(n_workers=0, processes=False, dashboard_address=None,
+                                       silence_logs=logging.CRITICAL)
+    try:
+        with pytest.raises(StudyError, match=r"has no worker after 2 s; start some"):
+            run_sweep(make_sweep(), tmp_path / "d", executor="dask",
+                      scheduler=cluster.scheduler_address, progress=False)
+    finally:
+        cluster.close()
+    assert not (tmp_path / "d").exists()
+
