@@ -144,17 +144,19 @@ def test_strength_changes_without_rebuilding(arm):
     assert strong != act and strong.same_structure(act)
     same = act.with_params({"elbow.extension.tau_iso": strong.joint("elbow").positive.tau_iso})
     assert same == strong
-    ocp = StrikeOCP(N=20, actuators=act)
+    # N = 24: the weak optimum verifies after one refinement (N = 48); at N = 20 it needs two
+    # (N = 80), where the unscaled-start solve of the strong arm lands on a slower local optimum
+    ocp = StrikeOCP(N=24, actuators=act)
     prob = StrikeProblem(arm, horizon=0.2, actuators=act, objective="hand_speed", x0=X0)
     weak = ocp.solve(prob)
-    nlp = ocp.nlp(20)
+    nlp = ocp.nlp(24)
     # the weak optimum's controls with the extensors' activation / 1.5: the strong arm then
     # moves exactly as the weak one did, a feasible start at the weak speed (a local solve from
     # the weak controls unscaled can end at a slower local optimum)
     U = weak.torques.T.copy()
     U[act.control_names.index("elbow.extension.a")] /= 1.5
     fast0 = ocp.solve(prob.replace(actuators=strong), guess=U, N=weak.N, verify=False)
-    assert ocp.nlp(20) is nlp and fast0.build_time == 0.0  # the built NLP, new parameters
+    assert ocp.nlp(24) is nlp and fast0.build_time == 0.0  # the built NLPs, new parameters
     fast = ocp.refine(fast0)
     assert weak.success and fast.success and fast.speed_final > weak.speed_final
     with pytest.raises(ValueError, match="unknown TorqueGenerator field"):

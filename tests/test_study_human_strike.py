@@ -148,13 +148,16 @@ def test_forearm_energy_is_the_lumped_forearm_and_ball(out, table, summary):
 def test_energy_shares_add_up(out, table):
     """Forearm energy gain = transfer through the joint force + lock moment + distal muscles'
     work. The gain is a difference of exact energies, the three terms trapezoidal integrals
-    on the 1001 samples: error O(h^2) for smooth powers, O(h x jump) where the lock lets go;
-    tolerance 0.5 % of the gain (or of 1 J)."""
+    on the 1001 samples: error O(h^2) for smooth powers, O(h x jump) where the lock lets go
+    and, for an optimum, at each of its N mesh knots where the piecewise-constant controls
+    jump (ideal torques jump by up to their full range): tolerance 0.5 % of the gain (or of
+    1 J) per 20 intervals of the optimum's mesh, 0.5 % for a forward strategy."""
     for r in table.itertuples():
         parts = r.transfer_to_forearm_J + r.lock_work_on_forearm_J + r.distal_muscle_work_on_forearm_J
-        tol = 0.005 * max(abs(r.forearm_energy_gain_J), 1.0)
+        knots = max(1.0, float(r.mesh_intervals) / 20.0) if r.mesh_intervals > 0 else 1.0
+        tol = 0.005 * knots * max(abs(r.forearm_energy_gain_J), 1.0)
         assert abs(parts - r.forearm_energy_gain_J) <= tol, (r.case, parts, r.forearm_energy_gain_J)
-        assert r.whip_share + r.control_share == pytest.approx(1.0, abs=0.005), r.case
+        assert r.whip_share + r.control_share == pytest.approx(1.0, abs=0.005 * knots), r.case
         en = pd.read_csv(out / "energy" / f"{r.case}.csv")
         cum = (en["cum_transfer_joint2_J"] + en["cum_lock_on_subchain2_J"]
                + en["cum_actuators_on_subchain2_J"])
