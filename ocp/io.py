@@ -323,7 +323,7 @@ RESULT_DIGITS = 10
 #: Most rows of a strike's trajectory table in a result (every k-th row of the integrator's
 #: output and the last, :func:`thin_rows`): enough to redraw every figure and to check a
 #: strike by eye; the figures and every number of a result are computed on the full output.
-TRAJECTORY_ROWS = 201
+TRAJECTORY_ROWS = 101
 
 
 def _round(x: float, digits: int | None) -> float:
