@@ -51,21 +51,15 @@ def default_output(root: str | Path, study: str, quick: bool) -> Path:
     return Path(root) / "results" / ("quick" if quick else "") / study
 
 
-def check_writable(out: str | Path) -> Path:
+def check_writable(out: str | Path, option: str = "--out") -> Path:
     """Check, before any computing, that a result directory can be written at ``out``.
 
     Creates the parent directory if needed and writes a probe file beside ``out``
     (where :func:`atomic_output_dir` will write). Raises :class:`StudyError` with one
-    line saying what to do.
+    line saying what to do (``option``: the option that named ``out``). Returns ``out``
+    resolved.
     """
-    out = Path(out).expanduser().resolve()
-    blocker = _parent_file(out)
-    if blocker is not None:
-        raise StudyError(f"cannot write results to {out}: {blocker} is a file, not a directory; "
-                         "choose another --out")
-    if out.exists() and not out.is_dir():
-        raise StudyError(f"cannot write results to {out}: it exists and is not a directory; "
-                         "choose another --out")
+    out = _not_under_a_file(out, option)
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
         fd, probe = tempfile.mkstemp(prefix=f".probe-{out.name}-", dir=out.parent)
@@ -73,9 +67,9 @@ def check_writable(out: str | Path) -> Path:
         os.unlink(probe)
     except OSError as exc:
         raise StudyError(f"cannot write results to {out}: {exc.strerror or exc}; "
-                         "choose another --out") from None
+                         f"choose another {option}") from None
     if out.exists() and not os.access(out, os.W_OK | os.X_OK):
-        raise StudyError(f"cannot replace {out}: permission denied; choose another --out")
+        raise StudyError(f"cannot replace {out}: permission denied; choose another {option}")
     return out
 
 
@@ -84,6 +78,19 @@ def check_writable(out: str | Path) -> Path:
 RESULT_MARKER = ".ocp-result.json"
 
 _LISTED = 6  # entries named when refusing a folder
+
+
+def _not_under_a_file(out: str | Path, option: str) -> Path:
+    """``out`` resolved, or a :class:`StudyError` when it is a file or lies under one."""
+    out = Path(out).expanduser().resolve()
+    blocker = _parent_file(out)
+    if blocker is not None:
+        raise StudyError(f"cannot write results to {out}: {blocker} is a file, not a directory; "
+                         f"choose another {option}")
+    if out.exists() and not out.is_dir():
+        raise StudyError(f"cannot write results to {out}: it exists and is not a directory; "
+                         f"choose another {option}")
+    return out
 
 
 def _parent_file(out: Path) -> Path | None:
@@ -152,14 +159,7 @@ def check_output(out: str | Path, study: str, *, replace: bool = True, protect=(
     Path
         ``out``, resolved.
     """
-    out = Path(out).expanduser().resolve()
-    blocker = _parent_file(out)
-    if blocker is not None:
-        raise StudyError(f"cannot write results to {out}: {blocker} is a file, not a directory; "
-                         f"choose another {option}")
-    if out.exists() and not out.is_dir():
-        raise StudyError(f"cannot write results to {out}: it exists and is not a directory; "
-                         f"choose another {option}")
+    out = _not_under_a_file(out, option)
     if out.is_dir():
         for p in protect:
             p = Path(p).expanduser().resolve()
@@ -176,7 +176,7 @@ def check_output(out: str | Path, study: str, *, replace: bool = True, protect=(
             if not replace:
                 raise StudyError(f"{out} holds an earlier result of study {study!r}; give --force to "
                                  f"replace it, or choose another {option}")
-    return check_writable(out)
+    return check_writable(out, option)
 
 
 #: Seconds an exiting process may spend in the interpreter's shutdown (joining worker
