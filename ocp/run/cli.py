@@ -156,6 +156,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
+    WHICH_OPTIMUM = {False: "an", True: "a point's"}
+
     def common(p, sweep=False):
         p.add_argument("study", type=Path, metavar="SWEEP.toml" if sweep else "STUDY.toml",
                        help="the study file")
@@ -175,6 +177,9 @@ def build_parser() -> argparse.ArgumentParser:
                             "machine's cores, at most the number of starts; the result is the same)")
         p.add_argument("--quiet", "-q", action="store_true",
                        help="no progress bars nor step lines: only the result directory's path")
+        p.add_argument("--strict", action="store_true",
+                       help=f"exit with status {EXIT_UNVERIFIED} when "
+                            f"{WHICH_OPTIMUM[sweep]} optimum is not verified")
 
     p = sub.add_parser("run", formatter_class=fmt, epilog=_EPILOG,
                        help="run a study file (forward, optimal, scenarios or sweep)",
@@ -185,8 +190,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true",
                    help="replace an earlier result of the same study at --out (without it, such a "
                         "folder is refused before any computing); never a folder of other files")
-    p.add_argument("--strict", action="store_true",
-                   help=f"exit with status {EXIT_UNVERIFIED} when an optimum is not verified")
     p = sub.add_parser("sweep", formatter_class=fmt, epilog=_EPILOG,
                        help="run a parameter sweep (a study file of kind \"sweep\")",
                        description="Run a parameter sweep: one verified optimum per point, "
@@ -198,8 +201,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--executor", choices=("local", "dask", "serial"), default=None,
                    help="local worker processes (default), a Dask cluster (a LocalCluster of "
                         "--workers workers without --scheduler), or serially in this process")
-    p.add_argument("--strict", action="store_true",
-                   help=f"exit with status {EXIT_UNVERIFIED} when a point's optimum is not verified")
     p = sub.add_parser("animate", formatter_class=fmt, epilog=_EPILOG,
                        help="animate a trajectory CSV or every trajectory of a result directory",
                        description="Animate strikes: stick figure, hand trail and a speed trace; a GIF "
