@@ -23,11 +23,10 @@ $(STAMP): pyproject.toml | $(PY)
 
 install: $(STAMP)
 
+# the studies in two parallel lanes (studies/run_all.py: every line prefixed with its study;
+# Ctrl-C stops them all); `$(PY) studies/run_all.py --serial` runs them one after another
 run: $(RUN_STAMP)
-	MPLBACKEND=Agg $(PY) studies/paper_forward.py
-	@if [ -f studies/free_vs_optimal.py ]; then MPLBACKEND=Agg $(PY) studies/free_vs_optimal.py; fi
-	@if [ -f studies/human_strike.py ]; then MPLBACKEND=Agg $(PY) studies/human_strike.py; fi
-	@if [ -f studies/sweeps.py ]; then MPLBACKEND=Agg $(PY) studies/sweeps.py; fi
+	MPLBACKEND=Agg $(PY) studies/run_all.py
 
 # the pitching validation study runs apart until its pitch verifies and fits make run's
 # 10 minutes (docs/pitching_validation.md)

@@ -29,6 +29,9 @@ HERE = Path(__file__).resolve().parent
 
 #: the lanes: each a list of study scripts run one after another
 LANES = (("paper_forward", "free_vs_optimal", "sweeps"), ("human_strike",))
+#: studies left out of make run, with the reason (tests/test_lanes.py checks that every other
+#: study in this folder is in a lane)
+NOT_RUN = {"pitching": "its pitch does not verify yet (docs/pitching_validation.md); make pitching"}
 
 
 def main(argv=None) -> int:

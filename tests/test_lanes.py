@@ -110,3 +110,20 @@ def test_ctrl_c_reaches_every_command_and_stops_the_lanes(tmp_path):
     text = log.read_text()
     assert "[s1] got SIGINT" in text and "[s3] got SIGINT" in text
     assert "s2 ran" not in text and "stopped by signal SIGINT" in text
+
+
+def test_make_run_runs_every_study():
+    """Every study script is in one of make run's lanes, once, unless it is left out with a
+    reason. Catches: a new study never run by make run, a study run twice."""
+    import importlib.util
+
+    here = Path(__file__).resolve().parents[1] / "studies"
+    spec = importlib.util.spec_from_file_location("run_all", here / "run_all.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    in_lanes = [s for lane in mod.LANES for s in lane]
+    assert len(in_lanes) == len(set(in_lanes))
+    studies = {p.stem for p in here.glob("*.py")} - {"run_all"}
+    assert set(in_lanes) | set(mod.NOT_RUN) == studies
+    assert not set(in_lanes) & set(mod.NOT_RUN)
+    assert all(why for why in mod.NOT_RUN.values())
