@@ -42,6 +42,7 @@ import numpy as np
 
 from ocp.model.dynamics import symbolic_dynamics
 from ocp.model.layout import ChainLayout
+from ocp.simulation.interrupt import casadi_call
 
 __all__ = ["SPLITS", "ShareNLP", "share_expression", "WARM_START", "FAST_WARM_START"]
 
@@ -210,8 +211,8 @@ class ShareNLP:
         w0 = np.asarray(args["x0"] if w0 is None else w0, float)
         sigma = {"low": 1.0, "high": -1.0}[sense]
         t0 = time.perf_counter()
-        sol = self.solver(x0=w0, p=np.r_[args["p"], sigma], lbx=args["lbx"], ubx=args["ubx"],
-                          lbg=np.r_[args["lbg"], gain_floor], ubg=np.r_[args["ubg"], np.inf])
+        sol = casadi_call(self.solver, x0=w0, p=np.r_[args["p"], sigma], lbx=args["lbx"],
+                          ubx=args["ubx"], lbg=np.r_[args["lbg"], gain_floor], ubg=np.r_[args["ubg"], np.inf])
         dt = time.perf_counter() - t0
         st = self.solver.stats()
         x = np.asarray(sol["x"]).ravel()

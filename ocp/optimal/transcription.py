@@ -33,6 +33,7 @@ from ocp.model.layout import WeightLayout
 from ocp.optimal.assembly import _INTERVAL_CACHE, AssembledDerivatives  # noqa: F401
 from ocp.optimal.collocation import scheme
 from ocp.optimal.nlp_types import Layout, NLPSolution, OCPFunctions, SolverSettings
+from ocp.simulation.interrupt import casadi_call
 
 __all__ = ["OCPFunctions", "Layout", "DirectCollocation", "SolverSettings", "NLPSolution"]
 
@@ -367,7 +368,7 @@ class DirectCollocation(AssembledDerivatives):
             w0 = L.pack({"T": 0.5 * (T_lb + T_ub)} if self.free_time else {})
         w0 = np.clip(self.consistent_algebraic(w0, p), lbx, ubx)
         t0 = time.perf_counter()
-        sol = self.solver(x0=w0, p=P, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        sol = casadi_call(self.solver, x0=w0, p=P, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         dt = time.perf_counter() - t0
         st = self.solver.stats()
         w = np.asarray(sol["x"]).ravel()

@@ -96,8 +96,9 @@ class _Lanes:
             with self.cond:
                 self.running.pop(c.name, None)
                 self.cond.notify_all()
-            self.say(f"[{c.name}] {'done' if c.status == 0 else f'FAILED (exit status {c.status})'} "
-                     f"in {c.wall_s:.1f} s")
+            verdict = ("done" if c.status == 0 else f"stopped by the signal (exit status {c.status})"
+                       if self.signum is not None else f"FAILED (exit status {c.status})")
+            self.say(f"[{c.name}] {verdict} in {c.wall_s:.1f} s")
             if c.status != 0:
                 return
 

@@ -1,9 +1,17 @@
-"""Interrupts during CasADi calls: Ctrl-C and SIGTERM surface as their own exceptions."""
+"""Interrupts during CasADi calls: Ctrl-C and SIGTERM surface as their own exceptions.
+
+:func:`casadi_call` is the one way an optimiser is called (IPOPT through ``nlpsol``): a
+Ctrl-C or SIGTERM that arrives while IPOPT iterates is caught inside CasADi, which stops
+IPOPT and returns a failed solve instead of raising; without this wrapper a study would
+take the interrupted solve for a failed start and go on computing.
+"""
 
 from __future__ import annotations
 
 import signal
 import threading
+
+__all__ = ["casadi_call"]
 
 
 class _Interruptible:
@@ -60,3 +68,31 @@ class _Interruptible:
         if exc_type is not None and issubclass(exc_type, RuntimeError):
             self.reraise()
         return False
+
+
+def casadi_call(fn, *args, **kwargs):
+    """Call a CasADi function (an ``nlpsol`` solver, an integrator) so that a Ctrl-C or
+    SIGTERM during the call raises its exception after it, instead of being swallowed.
+
+    Parameters
+    ----------
+    fn : casadi.Function
+        The function to call.
+    *args, **kwargs
+        Its arguments (as for ``fn(...)``).
+
+    Returns
+    -------
+    The call's result.
+
+    Raises
+    ------
+    KeyboardInterrupt, or the exception a study's SIGTERM handler raises
+        When the signal arrived during the call, whether CasADi then returned (IPOPT
+        stopped early: ``User_Requested_Stop`` or a failed status) or raised a
+        ``RuntimeError``.
+    """
+    with _Interruptible() as interrupt:
+        out = fn(*args, **kwargs)
+        interrupt.reraise()
+    return out

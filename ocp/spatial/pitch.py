@@ -35,6 +35,7 @@ from ocp.errors import FieldError
 from ocp.model.spatial import SpatialChain
 from ocp.model.spatial_dynamics import spatial_symbolic
 from ocp.optimal.collocation import scheme
+from ocp.simulation.interrupt import casadi_call
 from ocp.spatial.pitch_guess import planned_guess
 from ocp.spatial.pitch_nlp import assemble, interval_functions, interval_indices
 from ocp.spatial.pitch_problem import PitchProblem
@@ -348,8 +349,8 @@ class SpatialPitch:
         s = self.scales(prob)
         S = self._variable_scale(s)
         t0 = time.perf_counter()
-        sol = self.solver(x0=np.clip(w0, lbx, ubx) / S, p=self._params(prob, s), lbx=lbx / S, ubx=ubx / S,
-                          lbg=0.0, ubg=0.0)
+        sol = casadi_call(self.solver, x0=np.clip(w0, lbx, ubx) / S, p=self._params(prob, s),
+                          lbx=lbx / S, ubx=ubx / S, lbg=0.0, ubg=0.0)
         elapsed = time.perf_counter() - t0
         st = self.solver.stats()
         w = np.asarray(sol["x"]).ravel() * S
