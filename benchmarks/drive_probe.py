@@ -75,7 +75,8 @@ def cases(human_N: int):
 
 
 def _forms(prob):
-    return {"today": prob, "drive": prob.replace(actuators=prob.actuators.with_activation("drive"))}
+    return {"today": prob, "drive": prob.replace(actuators=prob.actuators.with_activation("drive")),
+            "dsmooth": prob.replace(actuators=prob.actuators.with_activation("drive_smoothed"))}
 
 
 def _solve(ocp, prob, guess):
@@ -170,7 +171,7 @@ def main():
         for form, p in forms.items():
             for i, (kind, U) in enumerate(zip(kinds, profiles)):
                 r, cpu = _solve(ocps[form], p, U)
-                print(f"{name:<6} N={N:<3} {form:<6} start {i} ({kind:<7}): {r.iterations:>5} it, "
+                print(f"{name:<6} N={N:<3} {form:<7} start {i} ({kind:<7}): {r.iterations:>5} it, "
                       f"{cpu:7.2f} s CPU, {r.solver_status:<22} speed {r.speed_final:.4f} m/s"
                       + (f", T {r.horizon:.4f} s" if p.free_time else ""), flush=True)
                 summary.append((name, form, i, kind, r.iterations, cpu, r.solver_status, r.speed_final))
@@ -211,7 +212,7 @@ def main():
                   + f" (the drive's best from its own starts {rd.speed_final:.4f} m/s)", flush=True)
     print("summary (case, form, iterations of each start; median):")
     for name in dict.fromkeys(s[0] for s in summary):
-        for form in ("today", "drive"):
+        for form in ("today", "drive", "dsmooth"):
             its = [s[4] for s in summary if s[0] == name and s[1] == form]
             cpus = [s[5] for s in summary if s[0] == name and s[1] == form]
             conv = sum(s[6] == "Solve_Succeeded" for s in summary if s[0] == name and s[1] == form)

@@ -112,7 +112,8 @@ def test_drive_structure_and_round_trip():
     lambda: with_activation(default_arm_actuators(), "excitation"),
 ])
 def test_unknown_activation_mode_raises_naming_the_field(make):
-    with pytest.raises(ValueError, match=r"activation must be one of \('dynamics', 'direct', 'drive'\)"):
+    with pytest.raises(ValueError,
+                       match=r"activation must be one of \('dynamics', 'direct', 'drive', 'drive_smoothed'\)"):
         make()
 
 

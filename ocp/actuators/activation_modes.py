@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ocp.actuators.arm import ArmActuators
-from ocp.actuators.curves import drive_excitation
+from ocp.actuators.curves import drive_excitation, smoothed_excitation
 from ocp.actuators.generator import _ACTIVATION_MODES, TorqueGenerator
 
 __all__ = ["with_activation", "equivalent_excitation", "trajectory_excitation", "state_generators"]
@@ -92,6 +92,10 @@ def equivalent_excitation(actuators: ArmActuators, x, u, p=None) -> np.ndarray:
         base = nm[:-2]
         if g.activation == "dynamics":
             out[:, i] = u[:, controls.index(f"{base}.u")]
+        elif g.activation == "drive_smoothed":  # the smoothed model's excitation of the same rate
+            out[:, i] = smoothed_excitation(x[:, i], xdot[:, i], vals[f"{base}.tau_act"],
+                                            vals[f"{base}.tau_deact"], vals[f"{base}.act_smoothing"],
+                                            g.a_min, g.a_max)
         else:
             out[:, i] = drive_excitation(x[:, i], xdot[:, i], vals[f"{base}.tau_act"],
                                          vals[f"{base}.tau_deact"])

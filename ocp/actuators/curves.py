@@ -125,6 +125,57 @@ def activation_rate_drive(v, a, tau_act, tau_deact, a_min=0.0, a_max=1.0):
     return v * (a_max - a) / tau_act - (1 - v) * (a - a_min) / tau_deact
 
 
+def activation_rate_drive_smoothed(v, a, tau_act, tau_deact, b=ACT_SMOOTHING, a_min=0.0, a_max=1.0):
+    """The drive form of the smoothed activation dynamics, 1/s (docs/activation_drive.md)::
+
+        a' = v R(a_max; a) + (1 - v) R(a_min; a),   v in [0, 1]
+
+    with ``R(u; a)`` the smoothed rate :func:`activation_rate` (smoothing ``b``). For fixed
+    ``a``, ``R`` increases strictly with ``u`` while ``tau_deact / tau_act < 11.03`` (the
+    smallest slope is ``1/tau_deact - 0.0997 (1/tau_act - 1/tau_deact)``), so the drive sweeps
+    exactly the rates :func:`activation_rate` reaches with excitations in [a_min, a_max]: the
+    same model, with the switch moved out of the control. CasADi expressions or floats.
+    """
+    return (v * activation_rate(a_max, a, tau_act, tau_deact, b)
+            + (1 - v) * activation_rate(a_min, a, tau_act, tau_deact, b))
+
+
+def smoothed_excitation(a, a_dot, tau_act, tau_deact, b=ACT_SMOOTHING, a_min=0.0, a_max=1.0,
+                        iterations=60):
+    """The excitation ``u`` in [a_min, a_max] whose smoothed rate (:func:`activation_rate`) at
+    activation ``a`` is ``a_dot`` (1/s): the inverse of the strictly increasing ``R(u; a)`` by
+    bisection, numpy, vectorised (``iterations`` halvings: 2^-60 of the interval). Rates outside
+    ``[R(a_min; a), R(a_max; a)]`` give the nearer bound."""
+    a, a_dot = np.broadcast_arrays(np.asarray(a, float), np.asarray(a_dot, float))
+    ta, td, bb = (np.broadcast_to(np.asarray(x, float), a.shape) for x in (tau_act, tau_deact, b))
+
+    def rate(u):
+        d = u - a
+        sw = 0.5 * (1 + np.tanh(d / bb))
+        return d * (sw / ta + (1 - sw) / td)
+
+    lo, hi = np.full(a.shape, float(a_min)), np.full(a.shape, float(a_max))
+    for _ in range(int(iterations)):
+        mid = 0.5 * (lo + hi)
+        up = rate(mid) < a_dot
+        lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
+    return 0.5 * (lo + hi)
+
+
+def excitation_drive_smoothed(u, a, tau_act, tau_deact, b=ACT_SMOOTHING, a_min=0.0, a_max=1.0):
+    """The drive ``v`` in [0, 1] whose rate (:func:`activation_rate_drive_smoothed`) equals the
+    smoothed model's at excitation ``u`` in [a_min, a_max] and activation ``a``; numpy."""
+    a = np.asarray(a, float)
+
+    def rate(x):
+        d = x - a
+        sw = 0.5 * (1 + np.tanh(d / b))
+        return d * (sw / tau_act + (1 - sw) / tau_deact)
+
+    lo, hi = rate(np.full(a.shape, float(a_min))), rate(np.full(a.shape, float(a_max)))
+    return (rate(np.asarray(u, float)) - lo) / (hi - lo)
+
+
 def activation_rate_sharp(u, a, tau_act, tau_deact):
     """The sharp (unsmoothed) first-order model ``a' = (u - a)/tau_act`` if ``u >= a`` else
     ``(u - a)/tau_deact``, 1/s; numpy, vectorised (the model :func:`activation_rate` smooths)."""

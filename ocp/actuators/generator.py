@@ -13,6 +13,7 @@ from ocp.actuators.curves import (
     TAU_DEACT,
     activation_rate,
     activation_rate_drive,
+    activation_rate_drive_smoothed,
     default_smoothing,
     force_velocity,
     force_velocity_exact,
@@ -23,9 +24,9 @@ from ocp.model import check_real as _real
 
 __all__ = ["TorqueGenerator", "GENERATOR_RULES"]
 
-_ACTIVATION_MODES = ("dynamics", "direct", "drive")
+_ACTIVATION_MODES = ("dynamics", "direct", "drive", "drive_smoothed")
 #: The control's local name of each activation mode: excitation, activation, drive.
-_CONTROL_NAMES = {"dynamics": "u", "direct": "a", "drive": "v"}
+_CONTROL_NAMES = {"dynamics": "u", "direct": "a", "drive": "v", "drive_smoothed": "v"}
 
 #: field -> (test, requirement text, unit) for every generator parameter.
 GENERATOR_RULES: dict[str, Rule] = {
@@ -84,18 +85,24 @@ class TorqueGenerator:
     angle_opt, angle_width : float or None, rad
         Optimal joint angle theta_j and width of the Gaussian torque-angle factor; both None
         (default) for f_theta = 1.
-    activation : {"dynamics", "direct", "drive"}
+    activation : {"dynamics", "direct", "drive", "drive_smoothed"}
         ``"dynamics"``: the control is the excitation u, activation a is a state with
         first-order dynamics (:func:`~ocp.actuators.curves.activation_rate`, the switch between
         the time constants blended by tanh); ``"direct"``: the control is the activation, no
         state; ``"drive"``: the control is the drive v in [0, 1], activation a is a state with
         ``a' = v (a_max - a)/tau_act - (1 - v)(a - a_min)/tau_deact``
         (:func:`~ocp.actuators.curves.activation_rate_drive`): the rates of the sharp
-        (unsmoothed) first-order model, exactly, without a switch (docs/activation_drive.md).
+        (unsmoothed) first-order model, exactly, without a switch (docs/activation_drive.md);
+        ``"drive_smoothed"``: the same for the smoothed model of ``"dynamics"``,
+        ``a' = v R(a_max; a) + (1 - v) R(a_min; a)`` with ``R`` its rate
+        (:func:`~ocp.actuators.curves.activation_rate_drive_smoothed`): the rates that
+        ``"dynamics"`` reaches, exactly, with the switch out of the control.
     tau_act, tau_deact : float, s
-        Activation and deactivation time constants, > 0 (used with ``"dynamics"`` and ``"drive"``).
+        Activation and deactivation time constants, > 0 (used with ``"dynamics"``, ``"drive"``
+        and ``"drive_smoothed"``).
     act_smoothing : float
-        Width of the tanh blend between them, in units of activation, > 0 (``"dynamics"`` only).
+        Width of the tanh blend between them, in units of activation, > 0 (``"dynamics"`` and
+        ``"drive_smoothed"``).
     a_min, a_max : float
         Bounds of the excitation or activation control and of the activation state,
         0 <= a_min < a_max <= 1 (the drive control is in [0, 1] whatever they are).
@@ -158,7 +165,7 @@ class TorqueGenerator:
     @property
     def has_state(self) -> bool:
         """True when the activation is a state (``activation="dynamics"`` or ``"drive"``)."""
-        return self.activation in ("dynamics", "drive")
+        return self.activation in ("dynamics", "drive", "drive_smoothed")
 
     @property
     def control_name(self) -> str:
@@ -168,7 +175,7 @@ class TorqueGenerator:
     @property
     def control_bounds(self) -> tuple[float, float]:
         """Bounds of the control: [a_min, a_max], or [0, 1] for the drive."""
-        return (0.0, 1.0) if self.activation == "drive" else (self.a_min, self.a_max)
+        return (0.0, 1.0) if self.activation in ("drive", "drive_smoothed") else (self.a_min, self.a_max)
 
     def activation_rate(self, control, a, p: Mapping):
         """Expression of the activation rate a' (1/s) of a generator with a state, given its
@@ -177,6 +184,9 @@ class TorqueGenerator:
             return activation_rate_drive(control, a, p["tau_act"], p["tau_deact"], self.a_min, self.a_max)
         if self.activation == "dynamics":
             return activation_rate(control, a, p["tau_act"], p["tau_deact"], p["act_smoothing"])
+        if self.activation == "drive_smoothed":
+            return activation_rate_drive_smoothed(control, a, p["tau_act"], p["tau_deact"],
+                                                  p["act_smoothing"], self.a_min, self.a_max)
         raise ValueError(f"TorqueGenerator {self.name!r}: activation={self.activation!r} has no "
                          "activation state")
 
@@ -188,7 +198,8 @@ class TorqueGenerator:
     def param_fields(self) -> tuple[str, ...]:
         """Names of this generator's entries in the parameter vector, in order."""
         return (_FV_FIELDS + (_ANGLE_FIELDS if self.angle_dependent else ())
-                + {"dynamics": _ACT_FIELDS, "drive": _DRIVE_FIELDS}.get(self.activation, ()))
+                + {"dynamics": _ACT_FIELDS, "drive": _DRIVE_FIELDS,
+                   "drive_smoothed": _ACT_FIELDS}.get(self.activation, ()))
 
     def param_values(self) -> tuple[float, ...]:
         return tuple(float(getattr(self, f)) for f in self.param_fields)

@@ -106,9 +106,11 @@ _ACTUATORS = {
                    "sign convention (ocp.model.human_rom): of the preset's wrist actuator and of "
                    "[task] rom_deg = \"human\" alike (one setting for both; also with tau_max_Nm)",
                    "supinated", fill=False),
-    "activation": Key(_choice("dynamics", "direct", "drive"), "-", "\"dynamics\": excitations are the "
-                      "controls, activations follow first-order dynamics; \"direct\": activations are "
-                      "the controls; \"drive\": the sharp first-order dynamics driven by v in [0, 1] "
+    "activation": Key(_choice("dynamics", "direct", "drive", "drive_smoothed"), "-", "\"dynamics\": "
+                      "excitations are the controls, activations follow first-order dynamics; "
+                      "\"direct\": activations are the controls; \"drive\": the sharp first-order "
+                      "dynamics driven by v in [0, 1]; \"drive_smoothed\": the dynamics of "
+                      "\"dynamics\" driven by v in [0, 1], the same optima in fewer iterations "
                       "(docs/activation_drive.md)", "dynamics", fill=False),
     "ideal_Nm": Key(_num_table(0.0), "N m", "joints of the preset driven by a symmetric ideal torque "
                     "instead, {shoulder = 30.0}"),
