@@ -39,6 +39,7 @@ from ocp.spatial.pitch_guess import planned_guess
 from ocp.spatial.pitch_nlp import assemble, interval_functions, interval_indices
 from ocp.spatial.pitch_problem import PitchProblem
 from ocp.spatial.simulate import SpatialTrajectory, simulate_spatial
+from ocp.spatial.simulate_torque import simulate_torque_model
 from ocp.spatial.torque import IdealTorque, TorqueModel
 
 __all__ = ["SpatialPitch", "PitchResult", "PitchCheck", "IPOPT_DEFAULTS", "problem_scales"]
@@ -363,17 +364,20 @@ class SpatialPitch:
         return result
 
     def verify(self, prob: PitchProblem, result: PitchResult, per_interval: int = 20) -> PitchCheck:
-        """Re-simulate ``result``'s torques by CVODES from the start at rest.
+        """Re-simulate ``result``'s torques by CVODES from the start at rest (for a non-ideal
+        torque model its controls, the torque evaluated inside the ODE:
+        :func:`ocp.spatial.simulate_torque.simulate_torque_model`).
 
         Returns the release velocity along the direction, its relative difference from the
         collocated one, and the largest range-of-motion and rate excursions on the grid of
         ``per_interval`` points per control interval.
         """
-        if not isinstance(self.torque, IdealTorque):
-            raise NotImplementedError("verify: only ideal torques are re-simulated so far "
-                                      "(solve with verify=False)")
         breaks = np.linspace(0.0, result.T, self.N + 1)
-        traj = simulate_spatial(prob.chain, breaks, result.tau, prob.start, per_interval=per_interval)
+        if isinstance(self.torque, IdealTorque):
+            traj = simulate_spatial(prob.chain, breaks, result.tau, prob.start, per_interval=per_interval)
+        else:  # the controls piecewise constant, tau(u, q, q') inside the ODE: the system the NLP collocates
+            traj = simulate_torque_model(prob.chain, breaks, result.u, prob.start, self.torque,
+                                         self.torque.params(prob), per_interval=per_interval)
         v = float(prob.direction @ traj.point_velocity("ball")[-1])
         rel = abs(v - result.release_velocity) / max(abs(result.release_velocity), 1e-12)
         rom = float(max(np.max(prob.rom[:, 0] - traj.q), np.max(traj.q - prob.rom[:, 1]), 0.0))

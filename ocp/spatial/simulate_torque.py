@@ -1,0 +1,140 @@
+"""Forward simulation of a spatial chain under a state-dependent torque model (CVODES).
+
+:func:`ocp.spatial.simulate.simulate_spatial` integrates joint torques that are constant on
+each interval. A torque model of the pitch's hook (:class:`~ocp.spatial.torque.TorqueModel`,
+e.g. :class:`~ocp.spatial.muscle_torque.MuscleTorque`) gives ``tau(u, q, q', params)``: here
+the *controls* ``u`` are constant on each interval and the torque is evaluated inside the
+ODE at the current state,
+
+    q'' = M(q)^-1 (tau(u_k, q, q', params) - c(q, q') - G(q)),   t in [breaks[k], breaks[k+1]),
+
+which is the system the pitch NLP collocates (its residuals evaluate ``tau`` at every
+collocation root). One CVODES integrator per (structure, torque model, grid, tolerance), in
+normalised time with the interval's duration a parameter, as in
+:mod:`ocp.spatial.simulate` (the same method and options).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from ocp.errors import FieldError
+from ocp.model.spatial import SpatialChain
+from ocp.model.spatial_dynamics import spatial_symbolic
+from ocp.spatial.simulate import CVODES_OPTIONS, DEFAULT_TOL, SpatialTrajectory
+from ocp.spatial.torque import TorqueModel
+
+__all__ = ["simulate_torque_model"]
+
+_MODELS: dict = {}
+
+
+@lru_cache(maxsize=16)
+def _integrator(structure: tuple, key: str, per_interval: int, tol: float) -> ca.Function:
+    """CVODES over one interval in normalised time: ``p = (u, h, chain params, torque params)``."""
+    torque = _MODELS[key]
+    sym = spatial_symbolic(structure)
+    nq = sym.nq
+    nu, ntp, n_par = torque.n_controls(nq), torque.n_params(nq), sym.forward.size1_in(3)
+    X = ca.SX if sym.forward.is_a("SXFunction") else ca.MX
+    x = X.sym("x", 2 * nq)
+    p = X.sym("p", nu + 1 + n_par + ntp)
+    u, h, par, tp = p[:nu], p[nu], p[nu + 1:nu + 1 + n_par], p[nu + 1 + n_par:]
+    tau = torque.function(nq)(u, x[:nq], x[nq:], tp)
+    ode = h * ca.vertcat(x[nq:], sym.forward(x[:nq], x[nq:], tau, par))
+    grid = np.linspace(0.0, 1.0, per_interval + 1)[1:]
+    return ca.integrator(f"spatial_interval_{key}", "cvodes", {"x": x, "p": p, "ode": ode}, 0.0, grid,
+                         {"reltol": tol, "abstol": tol, **CVODES_OPTIONS})
+
+
+def simulate_torque_model(chain: SpatialChain, breaks, u, q0, torque: TorqueModel, params, qd0=None, *,
+                          per_interval: int = 10, tol: float = DEFAULT_TOL) -> SpatialTrajectory:
+    """Simulate ``chain`` from ``(q0, qd0)`` under piecewise-constant controls of ``torque``.
+
+    Parameters
+    ----------
+    chain : SpatialChain
+    breaks : array_like (K + 1,), s
+        Strictly increasing times; the controls are constant on ``[breaks[k], breaks[k+1])``.
+    u : array_like (K, nu)
+        The torque model's controls per interval (``nu = torque.n_controls(nq)``; for
+        :class:`~ocp.spatial.muscle_torque.MuscleTorque` activations in [0, 1]).
+    q0 : array_like (nq,), rad
+    torque : TorqueModel
+        ``tau(u, q, q', params)``, N m, evaluated inside the ODE.
+    params : array_like (torque.n_params(nq),)
+        The model's parameters (e.g. ``torque.params(problem)``).
+    qd0 : array_like (nq,), rad/s, optional
+        Default at rest.
+    per_interval : int
+        Output points per interval (>= 1).
+    tol : float
+        CVODES reltol = abstol (> 0).
+
+    Returns
+    -------
+    SpatialTrajectory
+        Its ``tau`` (N m) is the model's torque at each output state (at a break: with the
+        next interval's controls; at the final time: the last interval's).
+
+    Raises
+    ------
+    FieldError
+        A field of the wrong shape or not finite, naming it; ``torque`` not a TorqueModel.
+    RuntimeError
+        If CVODES fails.
+    """
+    if not isinstance(chain, SpatialChain):
+        raise FieldError("chain", f"chain must be a SpatialChain, got {type(chain).__name__}")
+    if not isinstance(torque, TorqueModel):
+        raise FieldError("torque", f"torque must be a TorqueModel, got {type(torque).__name__}")
+    nq = chain.nq
+    nu, ntp = torque.n_controls(nq), torque.n_params(nq)
+    tb = np.asarray(breaks, dtype=float).ravel()
+    if tb.size < 2 or not np.all(np.isfinite(tb)) or np.any(np.diff(tb) <= 0):
+        raise FieldError("breaks", f"breaks must be >= 2 finite, strictly increasing times (s), got {tb}")
+    K = tb.size - 1
+    U = np.asarray(u, dtype=float)
+    if U.shape != (K, nu) or not np.all(np.isfinite(U)):
+        raise FieldError("u", f"u must be finite, shape ({K}, {nu}) (one row of controls per interval of "
+                         f"breaks), got shape {U.shape}")
+    tp = np.asarray(params, dtype=float).ravel()
+    if tp.shape != (ntp,) or not np.all(np.isfinite(tp)):
+        raise FieldError("params", f"params must be {ntp} finite numbers (the torque model's parameters), "
+                         f"got shape {tp.shape}")
+    x0 = []
+    for name, v in (("q0", q0), ("qd0", np.zeros(nq) if qd0 is None else qd0)):
+        a = np.asarray(v, dtype=float)
+        if a.shape != (nq,) or not np.all(np.isfinite(a)):
+            raise FieldError(name, f"{name} must be {nq} finite numbers (one per coordinate "
+                             f"{list(chain.coordinate_names)}), got shape {a.shape}")
+        x0.append(a)
+    if isinstance(per_interval, bool) or not isinstance(per_interval, (int, np.integer)) or per_interval < 1:
+        raise FieldError("per_interval", f"per_interval must be an integer >= 1, got {per_interval!r}")
+    if not (np.isfinite(tol) and tol > 0):
+        raise FieldError("tol", f"tol must be > 0, got {tol!r}")
+    _MODELS.setdefault(torque.key, torque)
+    F = _integrator(tuple(chain.structure), torque.key, int(per_interval), float(tol))
+    par = chain.param_vector()
+    x = np.concatenate(x0)
+    ts, xs, us = [tb[:1]], [x[None, :]], [U[:1]]
+    s = np.linspace(0.0, 1.0, per_interval + 1)[1:]
+    for k in range(K):
+        h = tb[k + 1] - tb[k]
+        try:
+            out = np.asarray(F(x0=x, p=np.concatenate([U[k], [h], par, tp]))["xf"]).T
+        except RuntimeError as exc:
+            raise RuntimeError(f"CVODES failed on interval {k} [{tb[k]}, {tb[k + 1]}] s: {exc}") from exc
+        ts.append(tb[k] + h * s)
+        xs.append(out)
+        nxt = np.tile(U[min(k + 1, K - 1)], (per_interval, 1))
+        nxt[:-1] = U[k]
+        us.append(nxt)
+        x = out[-1]
+    X, Uo = np.vstack(xs), np.vstack(us)
+    f = torque.function(nq).map(X.shape[0])
+    tau = np.asarray(f(Uo.T, X[:, :nq].T, X[:, nq:].T, tp)).T
+    return SpatialTrajectory(np.concatenate(ts), X[:, :nq], X[:, nq:], tau, chain)
