@@ -1,0 +1,61 @@
+"""Benchmark: the torque-driven and the muscle-driven spatial pitch, side by side in one process.
+
+Both are :class:`ocp.spatial.pitch.SpatialPitch` on the default :class:`~ocp.spatial.pitch_problem.
+PitchProblem` (the data's median pitcher, 9 rotations, the sourced strengths), at the study's
+mesh (``N = 40``, Radau degree 3, free release time), solved from their default guess and
+verified by re-simulation (:func:`ocp.tasks.pitching_study.pitch_status`: the release velocity
+within 1 %, the ranges of motion and the rate guard on the dense grid):
+
+* torque-driven: :class:`~ocp.spatial.torque.IdealTorque`, ``|tau_i| <= tau_max_i``;
+* muscle-driven: :class:`~ocp.spatial.muscle_torque.MuscleTorque`, two Hill-type generators
+  per rotation driven by activations in [0, 1] (torque-velocity, torque-angle; no activation
+  dynamics), re-simulated with the torque evaluated inside the ODE.
+
+Prints, per model, the build time, the solve's wall and CPU time, the iterations, the
+collocated and re-simulated release velocities and the verification; the last line is
+``ratio muscle/torque = X`` (of the solve wall times). Issue 20's target: the muscle-driven
+pitch solves from its default guess in under 30 s.
+Run: ``.venv/bin/python benchmarks/pitch_muscle.py [N]``
+"""
+
+import sys
+import time
+from pathlib import Path
+
+# benchmarks/ocp.py would shadow the package: keep this folder off the import path
+_here = Path(__file__).resolve().parent
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _here]
+
+from ocp.spatial.muscle_torque import MuscleTorque  # noqa: E402
+from ocp.spatial.pitch import SpatialPitch  # noqa: E402
+from ocp.spatial.pitch_problem import PitchProblem  # noqa: E402
+from ocp.spatial.torque import IdealTorque  # noqa: E402
+from ocp.tasks.pitching_study import pitch_status  # noqa: E402
+
+TARGET = 30.0  # s, the muscle-driven solve (issue 20)
+N = int(sys.argv[1]) if len(sys.argv) > 1 else 40
+
+prob = PitchProblem()
+walls = {}
+for name, model in (("torque", IdealTorque()), ("muscle", MuscleTorque())):
+    t0 = time.perf_counter()
+    pitch = SpatialPitch(prob.chain, N=N, torque=model)
+    build = time.perf_counter() - t0
+    c0, t0 = time.process_time(), time.perf_counter()
+    r = pitch.solve(prob, verify=False)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    t0 = time.perf_counter()
+    r = type(r)(**{**r.__dict__, "check": pitch.verify(prob, r, per_interval=20)})
+    vt = time.perf_counter() - t0
+    ok, why = pitch_status(r)
+    walls[name] = wall
+    c = r.check
+    print(f"{name}-driven pitch (N = {N}, {pitch.nu} controls per interval, {pitch.n_w} variables, "
+          f"{'compiled' if pitch.compiled else 'interpreted'}): build {build:.2f} s, solve {wall:.2f} s wall "
+          f"(IPOPT {r.solve_time:.2f} s) / {cpu:.2f} s CPU, {r.iterations} iterations, {r.status}")
+    print(f"  release at T = {r.T:.4f} s; ball velocity along the direction: collocated "
+          f"{r.release_velocity:.3f} m/s, re-simulated {c.release_velocity:.3f} m/s "
+          f"(relative difference {c.relative_difference:.2e}); re-simulation {vt:.2f} s")
+    print(f"  verified: {ok} ({why})")
+print(f"muscle-driven solve target < {TARGET:g} s: {'met' if walls['muscle'] < TARGET else 'not met'}")
+print(f"ratio muscle/torque = {walls['muscle'] / walls['torque']:.2f}")
