@@ -152,3 +152,35 @@ def test_muscle_torque_refuses_bad_input_naming_the_field():
     with pytest.raises(FieldError, match="tau must have 9") as exc:
         MuscleTorque().controls_for(PROB, np.zeros(3), PROB.start, np.zeros(NQ))
     assert exc.value.field == "tau"
+
+
+@pytest.mark.e2e
+def test_small_muscle_driven_pitch_solves_and_verifies():
+    """A muscle-driven pitch at N = 10 from the default guess, the strengths 0.3 x the sourced
+    table (a solve-time parameter of the built NLP): IPOPT succeeds, the activations stay in
+    [0, 1], the reported torques are the model's at each interval's start node, and the
+    re-simulation (the torque evaluated inside the ODE) gives the collocated release velocity
+    within 1 % (the study's tolerance; measured 0.14 %). Re-simulating instead the torques frozen
+    at each interval's start (piecewise constant, as for ideal torques) lands more than 10 % away
+    (measured 141 %): the verification tells the systems apart. Catches a verification of the
+    wrong system, NLP strengths baked in at build time rather than read from the problem, and
+    activations outside their bounds. (At the full strengths N = 10 is too coarse: rates reach
+    the 100 rad/s guard within 30 ms intervals and the re-simulation is 32 % apart, measured; the
+    N = 40 pitch is in benchmarks/pitch_muscle.py and docs/spatial_pitch.md.)"""
+    prob = PROB.replace(tau_bounds=0.3 * PROB.tau_bounds)
+    model = MuscleTorque()
+    pitch = SpatialPitch(prob.chain, N=10, torque=model)
+    r = pitch.solve(prob)
+    assert r.success, r.status
+    assert r.u.shape == (10, 2 * NQ)
+    # IPOPT relaxes every bound by bound_relax_factor = 1e-8: allow 1e-7
+    assert np.all(r.u >= -1e-7) and np.all(r.u <= 1 + 1e-7)
+    starts = r.X[::pitch.degree][:-1]
+    for k in (0, 5, 9):
+        assert np.allclose(r.tau[k], _tau(model, prob, r.u[k], starts[k, :NQ], starts[k, NQ:]), rtol=1e-12,
+                           atol=1e-9)
+    assert r.release_velocity > 0
+    assert r.check.relative_difference < 1e-2, r.check
+    frozen = simulate_spatial(prob.chain, np.linspace(0.0, r.T, 11), r.tau, prob.start, per_interval=20)
+    v = float(prob.direction @ frozen.point_velocity("ball")[-1])
+    assert abs(v - r.release_velocity) > 0.1 * r.release_velocity
