@@ -49,6 +49,24 @@ def test_muscle_torque_equals_the_generators_at_random_states():
         assert np.allclose(got, ref, rtol=1e-12, atol=1e-12 * np.max(np.abs(ref)))
 
 
+def test_strengths_are_read_from_the_problem_at_solve_time():
+    """One built torque function serves every strength table: halving the problem's tau_bounds
+    halves the torque at any state (to 1e-12), the speeds and curves unchanged, and a given
+    RotationGenerators is used as it is, whatever the problem's bounds. Catches strengths baked
+    into the expression or taken from the table instead of the problem."""
+    model, rng = MuscleTorque(), np.random.default_rng(8)
+    half = PROB.replace(tau_bounds=0.5 * PROB.tau_bounds)
+    p, ph = model.params(PROB), model.params(half)
+    assert np.array_equal(ph[:2 * NQ], 0.5 * p[:2 * NQ]) and np.array_equal(ph[2 * NQ:], p[2 * NQ:])
+    for _ in range(5):
+        a, q, qd = _random_state(rng)
+        full = _tau(model, PROB, a, q, qd)
+        tol = 1e-12 * np.max(np.abs(full))
+        assert np.allclose(_tau(model, half, a, q, qd), 0.5 * full, rtol=1e-12, atol=tol)
+    fixed = MuscleTorque(model.generators_for(PROB))
+    assert np.array_equal(fixed.params(half), p)
+
+
 def test_flat_torque_velocity_gives_the_ideal_bounds():
     """With w_max = 1e12 rad/s and no torque-angle factor the generators are constant: full
     positive activation gives IdealTorque's upper bound, full negative its lower bound, whatever
