@@ -57,7 +57,7 @@ def _generator_torques(a, q, qd, params, nq: int):
 @lru_cache(maxsize=8)
 def _capacity(nq: int) -> ca.Function:
     """``(q, qd, params) -> T`` at full activation (2 nq,), N m: the generators' capacity."""
-    q, qd, par = ca.SX.sym("q", nq), ca.SX.sym("qd", nq), ca.SX.sym("params", 14 * nq)
+    q, qd, par = ca.SX.sym("q", nq), ca.SX.sym("qd", nq), ca.SX.sym("params", len(PARAM_FIELDS) * 2 * nq)
     T = _generator_torques(ca.DM.ones(2 * nq), q, qd, par, nq)
     return ca.Function("muscle_capacity", [q, qd, par], [T])
 
