@@ -121,3 +121,28 @@ def test_two_segment_strike_has_the_excitation_forms_optimum():
         assert res[mode].status == "verified", (mode, res[mode].message)
     s_dyn, s_drv = res["dynamics"].speed_final, res["drive_smoothed"].speed_final
     assert abs(s_drv / s_dyn - 1) < 2e-4, (s_dyn, s_drv)
+
+
+def test_onsets_read_the_equivalent_excitation_of_a_drive():
+    """ocp.analysis.timing.onset_times of a drive-form trajectory: the first time the agonist's
+    equivalent excitation (not its drive v) reaches half its bound. With the elbow's excitation
+    a ramp u = t / 0.2 s and its activation lagging, the onset is 0.1 s (to the 1 ms grid);
+    the drive reaches 0.5 at another time. Catches onsets read from the drive."""
+    from types import SimpleNamespace
+
+    from ocp.analysis.timing import onset_times
+
+    act = default_arm_actuators(activation="drive_smoothed")
+    vals = act.unpack(act.default_params())
+    t = np.linspace(0.0, 0.2, 201)
+    u, a = t / 0.2, 0.5 * (t / 0.2) ** 2
+    extra = {nm: np.zeros_like(t) for nm in act.control_names + act.state_names}
+    ext = next(n for n in act.control_names if n.startswith("elbow.extension"))
+    base = ext[:-2]
+    extra[base + ".a"] = a
+    extra[ext] = excitation_drive_smoothed(u, a, vals[base + ".tau_act"], vals[base + ".tau_deact"],
+                                           vals[base + ".act_smoothing"])
+    onset = onset_times(SimpleNamespace(t=t, extra=extra), act)[1]
+    assert abs(onset - 0.1) <= 1e-3 + 1e-12
+    v_half = t[np.flatnonzero(extra[ext] >= 0.5)[0]]
+    assert abs(v_half - 0.1) > 5e-3  # the drive's own half-way time is elsewhere

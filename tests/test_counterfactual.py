@@ -35,11 +35,12 @@ def case():
 def test_relaxed_bounds_the_distal_excitations_only(case):
     p = case.problems["muscle"]
     r = distal_problem(p, "relaxed")
-    lo, hi = r.actuators.control_bounds()
-    _, hi0 = p.actuators.control_bounds()
-    k = len(p.actuators.joints[0].controls())
-    assert np.all(hi[:k] == hi0[:k])              # the shoulder keeps its full range
-    assert np.all(hi[k:] == RELAXED_A_MAX)        # catches: relaxing the wrong joint
+    # the excitation's upper bound a_max of each generator (the control's bound in the
+    # excitation form; in the drive form of the human arms, the rate's end R(a_max; a))
+    a_max = [[g.a_max for g in (j.positive, j.negative)] for j in r.actuators.joints]
+    a_max0 = [[g.a_max for g in (j.positive, j.negative)] for j in p.actuators.joints]
+    assert a_max[0] == a_max0[0] == [1.0, 1.0]            # the shoulder keeps its full range
+    assert np.all(np.array(a_max[1:]) == RELAXED_A_MAX)   # catches: relaxing the wrong joint
     assert r.rom == p.rom and r.x0 == p.x0
 
 

@@ -36,19 +36,34 @@ def agonist_index(act: ArmActuators) -> list[int]:
 
 
 def onset_times(traj, act: ArmActuators) -> list[float]:
-    """First time each joint's agonist control reaches half its upper bound (s); NaN if never.
+    """First time each joint's agonist excitation reaches half its upper bound (s); NaN if never.
+
+    The excitation is the control, or for a generator in a drive form (control ``v``, docs/
+    activation_drive.md) the equivalent excitation (:func:`ocp.actuators.trajectory_excitation`),
+    whose upper bound is the generator's ``a_max``.
 
     Parameters
     ----------
     traj : Trajectory
-        With the actuators' controls in ``traj.extra`` (by ``act.control_names``).
+        With the actuators' controls (and states) in ``traj.extra`` (by ``act.control_names``).
     act : ArmActuators
     """
+    from ocp.actuators import trajectory_excitation
+    from ocp.actuators.activation_modes import state_generators
+
     ub = act.control_bounds()[1]
+    names = act.control_names
+    drives = [k for k in agonist_index(act) if names[k].endswith(".v")]
+    exc = trajectory_excitation(traj, act) if drives else {}
+    a_max = {nm[:-2]: g.a_max for nm, g in state_generators(act)} if drives else {}
     out = []
     for k in agonist_index(act):
-        u = traj.extra[act.control_names[k]]
-        hit = np.flatnonzero(u >= 0.5 * ub[k])
+        if k in drives:
+            base = names[k][:-2]
+            u, hi = exc[base + ".u"], a_max[base]
+        else:
+            u, hi = traj.extra[names[k]], ub[k]
+        hit = np.flatnonzero(u >= 0.5 * hi)
         out.append(float(traj.t[hit[0]]) if hit.size else float("nan"))
     return out
 
