@@ -36,7 +36,7 @@ from ocp.model.spatial import SpatialChain
 from ocp.model.spatial_dynamics import spatial_symbolic
 from ocp.optimal.collocation import scheme
 from ocp.spatial.pitch_guess import planned_guess
-from ocp.spatial.pitch_nlp import assemble, interval_functions, interval_indices
+from ocp.spatial.pitch_nlp import assemble, interior_points, interior_rows, interval_functions, interval_indices
 from ocp.spatial.pitch_problem import PitchProblem
 from ocp.spatial.simulate import SpatialTrajectory, simulate_spatial
 from ocp.spatial.torque import IdealTorque, TorqueModel
@@ -141,6 +141,16 @@ def problem_scales(prob: PitchProblem, torque: TorqueModel | None = None) -> dic
             "f": np.array([10.0])}
 
 
+def _jump_matrix(N: int, nu: int, n_w: int) -> ca.DM:
+    """``(nu (N - 1), n_w)``: the jumps ``u_k - u_(k-1)`` of the controls (``w[1:1 + nu N]``,
+    interval-major) between consecutive intervals."""
+    rows = np.arange(nu * (N - 1))
+    cols = 1 + nu + rows
+    return ca.DM.triplet(list(map(int, np.concatenate([rows, rows]))),
+                         list(map(int, np.concatenate([cols, cols - nu]))),
+                         ca.DM(np.concatenate([np.ones(len(rows)), -np.ones(len(rows))])), len(rows), n_w)
+
+
 class SpatialPitch:
     """The pitch NLP for one chain structure, built once.
 
@@ -165,11 +175,21 @@ class SpatialPitch:
         Evaluate the per-interval functions as compiled C (:mod:`ocp.codegen`). None
         (default): when a C compiler is available and ``OCP_COMPILE`` is not 0; False:
         interpreted by CasADi. :attr:`compiled` says which is used.
+    interior : bool
+        Also bound the state polynomials (ranges of motion, rate guard) at the midpoints
+        between consecutive nodes of every interval (:func:`ocp.spatial.pitch_nlp.
+        interior_rows`: linear rows, ``d`` points per interval), so that the motion between
+        nodes cannot leave the bounds unseen. Default False (the nodes only).
+        :meth:`constraint_bounds` gives their bounds.
+    smoothing : float
+        Weight ``rho`` >= 0 of a control-smoothing term added to the objective (scaled, so
+        in units of 10 m/s): ``rho * sum_k sum_i ((u_k,i - u_k-1,i) / s_u,i)^2``, the squared
+        jumps of the scaled controls between consecutive intervals. Default 0 (not built).
     """
 
     def __init__(self, chain: SpatialChain | None = None, N: int = 40, degree: int = 3,
                  ipopt: dict | None = None, torque: TorqueModel | None = None, scaled: bool = True,
-                 compiled: bool | None = None):
+                 compiled: bool | None = None, interior: bool = False, smoothing: float = 0.0):
         chain = PitchProblem().chain if chain is None else chain
         if not isinstance(chain, SpatialChain):
             raise FieldError("chain", f"chain must be a SpatialChain, got {type(chain).__name__}")
@@ -194,15 +214,27 @@ class SpatialPitch:
         self.compiled = fn["compiled"]
         # NLP parameters: direction, variable scales (T, u, x), residual scales, objective
         # scale, torque-model parameters
-        o = np.cumsum([0, 3, 1, nu, 2 * nq, 2 * nq, 1, ntp])
-        self._P_slices = dict(zip(("e", "sT", "su", "sx", "sr", "sf", "ptau"),
-                                  (slice(o[i], o[i + 1]) for i in range(7))))
+        if not (np.isfinite(smoothing) and smoothing >= 0):
+            raise FieldError("smoothing", f"smoothing must be >= 0, got {smoothing!r}")
+        self.smoothing = float(smoothing)
+        o = np.cumsum([0, 3, 1, nu, 2 * nq, 2 * nq, 1, ntp, 1])
+        self._P_slices = dict(zip(("e", "sT", "su", "sx", "sr", "sf", "ptau", "rho"),
+                                  (slice(o[i], o[i + 1]) for i in range(8))))
         w, P = ca.MX.sym("w", self.n_w), ca.MX.sym("P", int(o[-1]))
-        e, sT, su, sx, sr, sf, ptau = (P[s] for s in self._P_slices.values())
+        e, sT, su, sx, sr, sf, ptau, rho = (P[s] for s in self._P_slices.values())
         pT = ca.vertcat(ca.DM(self._p), float(self.N), sx, su, sT, sr, ptau)
         IDX = interval_indices(self.N, nq, nu, d)
-        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", fn["nr"] * self.N)
-        g, g_j, J, Hc = assemble(fn, IDX, self.n_w, w, pT, lam_g)
+        n_g = fn["nr"] * self.N
+        # the state polynomials bounded at interior points too (linear rows, scale-free)
+        self.interior = interior_points(sc.tau) if interior else np.zeros(0)
+        A = interior_rows(self.N, nq, nu, d, sc.tau, self.interior)
+        self.n_interior, self._interior_rows = A.shape[0], A
+        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", n_g + self.n_interior)
+        g, g_j, J, Hc = assemble(fn, IDX, self.n_w, w, pT, lam_g[:n_g])
+        self._g = ca.Function("pitch_g", [w, P], [g])
+        if self.n_interior:
+            Aw = ca.mtimes(ca.MX(A), w)
+            g, g_j, J = ca.vertcat(g, Aw), ca.vertcat(g_j, Aw), ca.vertcat(J, ca.MX(A))
         # objective: -e . v_ball(T) / s_f on the scaled end state
         ball = chain.point("ball")
         sel = np.zeros(n)
@@ -219,6 +251,14 @@ class SpatialPitch:
         H_e = obj_h(w[-2 * nq:], e, sx, sf, lam_f)
         grad = ca.densify(ca.vertcat(ca.MX(self.n_w - 2 * nq, 1), grad_e))  # IPOPT reads a dense gradient
         H = Hc + ca.diagcat(ca.MX(self.n_w - 2 * nq, self.n_w - 2 * nq), H_e)
+        # control smoothing: rho * sum of the squared jumps of the scaled controls between intervals
+        # (built only when asked for: its Hessian entries change the sparsity IPOPT factorises)
+        if self.smoothing > 0:
+            Dm = ca.MX(_jump_matrix(self.N, nu, self.n_w))
+            jumps = ca.mtimes(Dm, w)
+            f = f + rho * ca.sumsqr(jumps)
+            grad = grad + 2 * rho * ca.mtimes(Dm.T, jumps)
+            H = H + 2 * rho * lam_f * ca.triu(ca.mtimes(Dm.T, Dm))
         # no CasADi post-solve Lagrangian gradient (lam_p): compiled functions have no derivatives
         opts = {"ipopt": IPOPT_DEFAULTS | (ipopt or {}), "print_time": False, "no_nlp_grad": True,
                 "calc_lam_p": False, "calc_lam_x": False, "calc_f": False, "calc_g": False}
@@ -227,11 +267,10 @@ class SpatialPitch:
         opts["hess_lag"] = ca.Function("nlp_hess_l", [w, P, lam_f, lam_g], [ca.triu(H)],
                                        ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
         self.solver = ca.nlpsol("spatial_pitch", "ipopt", {"x": w, "p": P, "f": f, "g": g}, opts)
-        self._g = ca.Function("pitch_g", [w, P], [g])
         xe_u = ca.SX.sym("xe", 2 * nq)
         self._ball_end = ca.Function("ball", [xe_u], [sym.point_kinematics(
             xe_u[:nq], xe_u[nq:], ca.DM(self._p), sel, ball.position)[1]])
-        self.n_g = fn["nr"] * self.N
+        self.n_g = n_g
         self.build_time = time.perf_counter() - t0
 
     def _ball(self, w):
@@ -246,7 +285,7 @@ class SpatialPitch:
 
     def _params(self, prob: PitchProblem, s: dict) -> np.ndarray:
         return np.concatenate([prob.direction, s["T"], s["u"], s["x"], s["r"], s["f"],
-                               self.torque.params(prob)])
+                               self.torque.params(prob), [self.smoothing]])
 
     def _variable_scale(self, s: dict) -> np.ndarray:
         K = self.N * self.degree + 1
@@ -292,6 +331,20 @@ class SpatialPitch:
         lbx = np.concatenate([[prob.horizon[0]], np.tile(lo_u, N), lo_x.ravel()])
         ubx = np.concatenate([[prob.horizon[1]], np.tile(hi_u, N), hi_x.ravel()])
         return lbx, ubx
+
+    def constraint_bounds(self, prob: PitchProblem, interior: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """``(lbg, ubg)`` of the scaled constraints for ``prob``: 0 for the collocation
+        equations, then the ranges of motion and the rate guard (over the state scales) at
+        the interior points of every interval (unbounded with ``interior=False``)."""
+        nq = self.nq
+        sx = self.scales(prob)["x"]
+        lo = np.concatenate([prob.rom[:, 0], -prob.rate_limit * np.ones(nq)]) / sx
+        hi = np.concatenate([prob.rom[:, 1], prob.rate_limit * np.ones(nq)]) / sx
+        reps = self.n_interior // (2 * nq)
+        if not interior:
+            lo, hi = np.full_like(lo, -np.inf), np.full_like(hi, np.inf)
+        return (np.concatenate([np.zeros(self.n_g), np.tile(lo, reps)]),
+                np.concatenate([np.zeros(self.n_g), np.tile(hi, reps)]))
 
     def default_guess(self, prob: PitchProblem) -> np.ndarray:
         """A dynamically feasible guess (:func:`ocp.spatial.pitch_guess.tracked_guess`): a
@@ -348,8 +401,9 @@ class SpatialPitch:
         s = self.scales(prob)
         S = self._variable_scale(s)
         t0 = time.perf_counter()
+        lbg, ubg = self.constraint_bounds(prob)
         sol = self.solver(x0=np.clip(w0, lbx, ubx) / S, p=self._params(prob, s), lbx=lbx / S, ubx=ubx / S,
-                          lbg=0.0, ubg=0.0)
+                          lbg=lbg, ubg=ubg)
         elapsed = time.perf_counter() - t0
         st = self.solver.stats()
         w = np.asarray(sol["x"]).ravel() * S

@@ -26,7 +26,7 @@ import numpy as np
 from ocp.optimal.collocation import scheme
 from ocp.spatial.rnea import rnea
 
-__all__ = ["interval_functions", "assemble"]
+__all__ = ["interval_functions", "assemble", "interior_rows", "interior_points", "lagrange_basis"]
 
 _CACHE: dict = {}
 
@@ -145,3 +145,45 @@ def assemble(fn: dict, IDX: np.ndarray, n_w: int, w: ca.MX, pT: ca.MX, lam: ca.M
     Hsp, SH = _scatter(n_w, n_w, np.minimum(gr, gc), np.maximum(gr, gc))
     H = ca.MX(Hsp, ca.mtimes(SH, ca.vec(fn["Hf"].map(N)(Z, pT, ca.reshape(lam, nr, N)))))
     return ca.vec(R), ca.vec(R_j), J, H
+
+
+def lagrange_basis(nodes, points) -> np.ndarray:
+    """``L[m, r]``: the Lagrange basis polynomial of node ``r`` at ``points[m]`` (all on
+    the unit interval), so that ``x(points[m]) = sum_r L[m, r] x_r``."""
+    nodes, points = np.asarray(nodes, float), np.asarray(points, float)
+    L = np.ones((len(points), len(nodes)))
+    for r in range(len(nodes)):
+        for s in range(len(nodes)):
+            if s != r:
+                L[:, r] *= (points - nodes[s]) / (nodes[r] - nodes[s])
+    return L
+
+
+def interior_points(nodes) -> np.ndarray:
+    """The midpoints between consecutive nodes of an interval (``d`` points for Radau
+    degree ``d``): where the state polynomial is bounded besides its nodes."""
+    nodes = np.asarray(nodes, float)
+    return 0.5 * (nodes[:-1] + nodes[1:])
+
+
+def interior_rows(N: int, nq: int, nu: int, degree: int, nodes, points) -> ca.DM:
+    """The linear map from the NLP's variables ``w`` (n_w,) to the state polynomials'
+    values at ``points`` of every interval: rows interval-major, per point the ``2 nq``
+    states. Scale-free: applied to the scaled ``w~`` it gives the scaled states (each row
+    involves one state's nodes only), so its bounds are the state bounds divided by the
+    state scales."""
+    L = lagrange_basis(nodes, points)
+    nx, x0 = 2 * nq, 1 + nu * N
+    rows, cols, vals = [], [], []
+    for k in range(N):
+        for m in range(len(points)):
+            for r in range(degree + 1):
+                if L[m, r] == 0.0:
+                    continue
+                base = (k * len(points) + m) * nx
+                rows.extend(base + np.arange(nx))
+                cols.extend(x0 + (k * degree + r) * nx + np.arange(nx))
+                vals.extend([L[m, r]] * nx)
+    n_w = x0 + nx * (N * degree + 1)
+    return ca.DM.triplet([int(v) for v in rows], [int(v) for v in cols], ca.DM(vals),
+                         N * len(points) * nx, n_w)

@@ -1,0 +1,79 @@
+"""The pitch NLP's bounds between the nodes and its control smoothing: the linear rows and their bounds."""
+
+import numpy as np
+import pytest
+
+from ocp.errors import FieldError
+from ocp.optimal.collocation import scheme
+from ocp.spatial.pitch import SpatialPitch, _jump_matrix
+from ocp.spatial.pitch_nlp import interior_points, lagrange_basis
+from ocp.spatial.pitch_problem import PitchProblem, default_chain
+
+pytestmark = pytest.mark.unit
+
+
+@pytest.mark.parametrize("d", [2, 3, 4])
+def test_lagrange_basis_is_exact_for_polynomials_of_the_degree(d):
+    """Through the Radau nodes, the basis reproduces every polynomial of degree <= d at any
+    point (to 1e-12: rounding) and is the identity at the nodes: a swapped node index or a
+    factor (x - x_r) kept for s = r fails by O(1)."""
+    nodes = scheme("radau", d).tau
+    x = np.linspace(0.0, 1.0, 13)
+    L = lagrange_basis(nodes, x)
+    for k in range(d + 1):
+        np.testing.assert_allclose(L @ nodes ** k, x ** k, atol=1e-12)
+    np.testing.assert_allclose(lagrange_basis(nodes, nodes), np.eye(d + 1), atol=1e-12)
+    mid = interior_points(nodes)
+    assert len(mid) == d and np.all((mid > nodes[:-1]) & (mid < nodes[1:]))
+
+
+def test_interior_rows_give_the_state_polynomials_at_the_midpoints_and_their_bounds():
+    """Node states sampled from a cubic in time per state (each state its own cubic): the
+    interior rows applied to the scaled variables, times the state scales, equal the cubic at
+    every interval's midpoints (to 1e-9 rad: rounding; Radau degree 3 interpolates a cubic
+    exactly). A wrong interval offset (k instead of k d nodes), a state index shifted or a
+    missing scale fails by far more. Their bounds are the ranges of motion and the rate
+    guard over the state scales, after zeros for the collocation equations, and are
+    infinite with ``interior=False``."""
+    prob = PitchProblem()
+    N, d = 3, 3
+    nlp = SpatialPitch(prob.chain, N=N, degree=d, interior=True)
+    nq = nlp.nq
+    assert nlp.n_interior == N * d * 2 * nq
+    T = 0.2
+    t = nlp.node_times(T)
+    rng = np.random.default_rng(0)
+    c = rng.normal(size=(4, 2 * nq))
+    X = sum(c[k] * t[:, None] ** k for k in range(4))
+    w = np.concatenate([[T], rng.normal(size=nlp.nu * N), X.ravel()])
+    s = nlp.scales(prob)
+    S = nlp._variable_scale(s)
+    got = (np.asarray(nlp._interior_rows @ (w / S)).ravel().reshape(N * d, 2 * nq)) * s["x"]
+    h = T / N
+    tm = np.array([h * (k + m) for k in range(N) for m in interior_points(scheme("radau", d).tau)])
+    np.testing.assert_allclose(got, sum(c[k] * tm[:, None] ** k for k in range(4)), atol=1e-9)
+    lbg, ubg = nlp.constraint_bounds(prob)
+    assert len(lbg) == nlp.n_g + nlp.n_interior
+    assert np.all(lbg[:nlp.n_g] == 0) and np.all(ubg[:nlp.n_g] == 0)
+    lo = lbg[nlp.n_g:].reshape(N * d, 2 * nq) * s["x"]
+    hi = ubg[nlp.n_g:].reshape(N * d, 2 * nq) * s["x"]
+    np.testing.assert_allclose(lo[:, :nq], np.tile(prob.rom[:, 0], (N * d, 1)), rtol=1e-14)
+    np.testing.assert_allclose(hi[:, nq:], prob.rate_limit, rtol=1e-14)
+    lbg0, ubg0 = nlp.constraint_bounds(prob, interior=False)
+    assert np.all(np.isinf(lbg0[nlp.n_g:])) and np.all(lbg0[nlp.n_g:] < 0) and np.all(ubg0[nlp.n_g:] > 0)
+
+
+def test_jump_matrix_differences_consecutive_controls_and_smoothing_is_checked():
+    """The smoothing's jumps are ``u_k - u_(k-1)`` per control (not a difference across
+    controls of one interval, not reversed in sign), and a negative or non-finite weight is
+    refused naming the field."""
+    N, nu, n_w = 5, 3, 1 + 3 * 5 + 7
+    rng = np.random.default_rng(1)
+    w = rng.normal(size=n_w)
+    U = w[1:1 + nu * N].reshape(N, nu)
+    np.testing.assert_allclose(np.asarray(_jump_matrix(N, nu, n_w) @ w).ravel(), np.diff(U, axis=0).ravel(),
+                               atol=1e-15)
+    for bad in (-1e-3, float("nan")):
+        with pytest.raises(FieldError, match="smoothing") as exc:
+            SpatialPitch(default_chain(), N=2, smoothing=bad)
+        assert exc.value.field == "smoothing"
