@@ -154,3 +154,35 @@ def test_torque_hook_reaches_the_dynamic_rows_with_its_parameters():
     pT_zero = pT_hook.copy()
     pT_zero[-nq:] = 0.0
     assert np.max(np.abs(np.asarray(hook["G"](z, pT_zero)).ravel() - b)) > 1e-3
+
+
+def test_library_keyed_on_the_structure_reloads_the_same_functions_and_sparsity(tmp_path, monkeypatch):
+    """The second build of a structure loads its compiled library from the key of
+    :func:`_structure_digest` without differentiating: its sparsity triplets equal the
+    interpreted build's and its Jacobian the interpreted one's (1e-12 relative); another
+    degree has another key (a library of degree 2 loaded for degree 3 would give the wrong
+    number of rows)."""
+    from ocp import codegen
+    from ocp.spatial import pitch_nlp
+
+    if not codegen.compilation_enabled():
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("OCP_CACHE_DIR", str(tmp_path))
+    chain, d = _arm(), 3
+    torque = IdealTorque()
+    assert pitch_nlp._structure_digest(chain.structure, 2, torque) != pitch_nlp._structure_digest(
+        chain.structure, d, torque)
+    monkeypatch.setattr(pitch_nlp, "_CACHE", {})
+    first = interval_functions(chain.structure, d, torque, compiled=True)
+    assert first["compiled"] and len(list(tmp_path.glob("ocp_pitch_interval_*.npz"))) == 1
+    monkeypatch.setattr(pitch_nlp, "_CACHE", {})
+    monkeypatch.setattr(pitch_nlp, "_local", None)  # a reload must not build the expressions
+    again = interval_functions(chain.structure, d, torque, compiled=True)
+    monkeypatch.undo()
+    ref = interval_functions(chain.structure, d, torque, compiled=False)
+    for k in ("jr", "jc", "hr", "hc"):
+        np.testing.assert_array_equal(again[k], ref[k])
+    assert (again["nr"], again["nz"]) == (ref["nr"], ref["nz"])
+    z, pT, _ = _inputs(chain, d, np.random.default_rng(3), chain.nq)
+    x, y = np.asarray(ref["Jf"](z, pT)[1]).ravel(), np.asarray(again["Jf"](z, pT)[1]).ravel()
+    assert np.max(np.abs(x - y)) <= 1e-12 * max(1.0, np.max(np.abs(x)))

@@ -20,9 +20,16 @@ release time); its parameters ``pT = (chain params, N, s_x (2 nq), s_u (nu), s_T
 
 from __future__ import annotations
 
+import hashlib
+import os
+import sys
+import tempfile
+from pathlib import Path
+
 import casadi as ca
 import numpy as np
 
+from ocp import codegen
 from ocp.optimal.collocation import scheme
 from ocp.spatial.rnea import rnea
 
@@ -64,7 +71,9 @@ def _local(structure, degree, torque):
 
 
 def interval_functions(structure: tuple, degree: int, torque, compiled: bool = True) -> dict:
-    """The per-interval functions, built once per (structure, degree, torque model, compiled).
+    """The per-interval functions, built once per (structure, degree, torque model, compiled);
+    compiled ones are loaded, without differentiating again, from a library keyed on
+    :func:`_structure_digest` once built on this machine.
 
     Returns a dict: ``G`` ``(z~, pT) -> r~``; ``Jf`` ``(z~, pT) -> (r~, nonzeros of dr~/dz~)``;
     ``Hf`` ``(z~, pT, lam) -> nonzeros of the upper triangle (in the NLP's variable order)
@@ -75,6 +84,13 @@ def interval_functions(structure: tuple, degree: int, torque, compiled: bool = T
     hit = _CACHE.get(key)
     if hit is not None:
         return hit
+    target = None
+    if compiled and codegen.compilation_enabled():
+        target = codegen.cache_dir() / f"ocp_pitch_interval_{_structure_digest(structure, degree, torque)}.so"
+        out = _load_structure_cache(target)
+        if out is not None:
+            _CACHE[key] = out
+            return out
     z, pT, r = _local(structure, degree, torque)
     nr, nz = r.shape[0], z.shape[0]
     lam = ca.SX.sym("lam", nr)
@@ -90,14 +106,72 @@ def interval_functions(structure: tuple, degree: int, torque, compiled: bool = T
     Hf = ca.Function("pitch_interval_hess", [z, pT, lam], [ca.cse(ca.vertcat(*[Hnz[e] for e in keep]))])
     out = dict(G=G, Jf=Jf, Hf=Hf, nr=nr, nz=nz, jr=np.asarray(jr), jc=np.asarray(jc),
                hr=np.asarray(hr)[keep], hc=np.asarray(hc)[keep], compiled=False)
-    if compiled:
-        from ocp.codegen import compile_functions
-
-        ext = compile_functions([G, Jf, Hf], "ocp_pitch_interval", CFLAGS)
+    if target is not None:
+        ext = _build_structure_cache(target, (G, Jf, Hf), out)
         if ext is not None:
             out.update(zip(("G", "Jf", "Hf"), ext), compiled=True)
     _CACHE[key] = out
     return out
+
+
+_META = ("jr", "jc", "hr", "hc", "nr", "nz")
+
+
+def _structure_digest(structure, degree, torque) -> str:
+    """The compiled library's key from what determines its code, without differentiating:
+    the structure, the degree, the torque model's key, the compiler and its flags, CasADi's
+    version, and the source files of the modules that build the expressions (this one, the
+    Newton-Euler recursion, the collocation scheme, the torque model's module), so that an
+    edit to any of them builds a new library."""
+    import ocp.optimal.collocation as col
+    import ocp.spatial.rnea as rn
+
+    files = sorted({__file__, rn.__file__, col.__file__, sys.modules[type(torque).__module__].__file__,
+                    codegen.__file__})
+    h = hashlib.sha256("\0".join([repr(tuple(int(v) for v in structure)), str(int(degree)), repr(torque.key),
+                                  codegen.compiler() or "", " ".join(CFLAGS), ca.__version__,
+                                  sys.platform]).encode())
+    for f in files:
+        h.update(Path(f).read_bytes())
+    return h.hexdigest()[:20]
+
+
+def _load_structure_cache(target: Path) -> dict | None:
+    """The per-interval functions from a library built before for the same key, with the
+    sparsity triplets kept beside it (``.npz``), or None (not built, or unreadable)."""
+    meta = target.with_suffix(".npz")
+    if not (target.is_file() and meta.is_file()):
+        return None
+    try:
+        with np.load(meta) as m:
+            out = {k: np.asarray(m[k]) for k in _META}
+        lib = ca.Importer(str(target), "dll")
+        G, Jf, Hf = (ca.external(n, lib)
+                     for n in ("pitch_interval", "pitch_interval_jac", "pitch_interval_hess"))
+    except (OSError, RuntimeError, KeyError, ValueError):
+        return None
+    nr, nz = int(out["nr"]), int(out["nz"])
+    if (G.size1_in(0) != nz or G.size1_out(0) != nr or Jf.size1_out(1) != len(out["jr"])
+            or Hf.size1_out(0) != len(out["hr"])):
+        return None
+    out.update(G=G, Jf=Jf, Hf=Hf, nr=nr, nz=nz, compiled=True)
+    return out
+
+
+def _build_structure_cache(target: Path, functions, out: dict):
+    """Compile ``functions`` into ``target`` and write its sparsity triplets beside it
+    (both atomically); returns the loaded functions, or None when compiling fails."""
+    try:
+        cc = codegen.compiler()
+        codegen._build(codegen._source(functions, "ocp_pitch_interval"), target, cc, CFLAGS)
+        ext = codegen._load(target, functions)
+        fd, tmp = tempfile.mkstemp(suffix=".npz", dir=target.parent)
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, **{k: np.asarray(out[k]) for k in _META})
+        os.replace(tmp, target.with_suffix(".npz"))
+        return ext
+    except Exception:  # no compiler, a failed compile, an unwritable cache: stay interpreted
+        return None
 
 
 def _global_order(structure, degree, torque) -> np.ndarray:
