@@ -93,8 +93,10 @@ def main(argv=None) -> int:
     status = ps.pitch_status(res)
     for n, _ok, why in run.meshes[:-1]:
         log(f"pitch N = {n}: {why}; refined")
-    log(f"pitch N = {run.N}: built in {run.build_time:.1f} s, {res.status} after {res.iterations} iterations "
-        f"in {res.solve_time:.1f} s; {res.release_velocity:.3f} m/s collocated, "
+    log(f"pitch N = {run.N}, degree {ps.DEGREE}: built in {run.build_time:.1f} s; first stage (bounds at the "
+        f"nodes) {run.first_stage.status} after {run.first_stage.iterations} iterations in "
+        f"{run.first_stage.solve_time:.1f} s; second (bounds on the whole motion) {res.status} after "
+        f"{res.iterations} iterations in {res.solve_time:.1f} s; {res.release_velocity:.3f} m/s collocated, "
         f"{res.check.release_velocity:.3f} m/s re-simulated: {status[1]}")
     arm = ps.solve_pitch(cfg["N"], problem=ps.arm_only_problem(run.problem), per_interval=cfg["per_interval"],
                          max_N=cfg["max_N"])
@@ -144,7 +146,12 @@ def main(argv=None) -> int:
                       "horizon_s": list(prob.horizon), "rate_limit_rad_s": prob.rate_limit,
                       "direction": np.asarray(prob.direction).tolist(),
                       "bounds_source": "ocp.spatial.strengths (docs/spatial_strengths.md)",
-                      "N": run.N, "meshes": [list(m) for m in run.meshes], "degree": 3,
+                      "N": run.N, "meshes": [list(m) for m in run.meshes], "degree": ps.DEGREE,
+                      "smoothing": ps.SMOOTHING, "interior_bounds": "bernstein",
+                      "first_stage": {"ipopt_status": run.first_stage.status,
+                                      "iterations": run.first_stage.iterations,
+                                      "solve_time_s": run.first_stage.solve_time,
+                                      "release_velocity_collocated_m_s": run.first_stage.release_velocity},
                       "n_variables": run.n_variables,
                       "n_constraints": run.n_constraints,
                       "ipopt_status": res.status, "iterations": res.iterations, "release_time_s": res.T,

@@ -37,7 +37,7 @@ def test_interior_rows_give_the_state_polynomials_at_the_midpoints_and_their_bou
     infinite with ``interior=False``."""
     prob = PitchProblem()
     N, d = 3, 3
-    nlp = SpatialPitch(prob.chain, N=N, degree=d, interior=True)
+    nlp = SpatialPitch(prob.chain, N=N, degree=d, interior="midpoints")
     nq = nlp.nq
     assert nlp.n_interior == N * d * 2 * nq
     T = 0.2

@@ -18,16 +18,17 @@ class _FakePitch:
     built: list = []
     verified_from = 40
 
-    def __init__(self, chain, N):
-        self.N, self.n_w, self.n_g = N, 10 * N, 9 * N
-        _FakePitch.built.append(N)
+    def __init__(self, chain, N, interior=None, **options):
+        self.N, self.n_w, self.n_g, self.n_interior = N, 10 * N, 9 * N, 0
+        if interior is not None:  # the second stage: the mesh counts once
+            _FakePitch.built.append(N)
 
-    def solve(self, prob, per_interval=20):
+    def solve(self, prob, guess=None, verify=True, per_interval=20):
         bad = self.N < _FakePitch.verified_from
         check = SimpleNamespace(relative_difference=0.2 if bad else 0.0, release_velocity=40.0,
                                 rom_violation=0.0, rate_violation=0.0)
         return SimpleNamespace(success=True, status="Solve_Succeeded", check=check, release_velocity=40.0,
-                               N=self.N)
+                               N=self.N, w=None)
 
 
 @pytest.fixture

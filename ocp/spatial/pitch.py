@@ -36,7 +36,15 @@ from ocp.model.spatial import SpatialChain
 from ocp.model.spatial_dynamics import spatial_symbolic
 from ocp.optimal.collocation import scheme
 from ocp.spatial.pitch_guess import planned_guess
-from ocp.spatial.pitch_nlp import assemble, interior_points, interior_rows, interval_functions, interval_indices
+from ocp.spatial.pitch_nlp import (
+    assemble,
+    bernstein_rows,
+    interior_points,
+    interior_rows,
+    interval_functions,
+    interval_indices,
+    lagrange_basis,
+)
 from ocp.spatial.pitch_problem import PitchProblem
 from ocp.spatial.simulate import SpatialTrajectory, simulate_spatial
 from ocp.spatial.torque import IdealTorque, TorqueModel
@@ -175,12 +183,14 @@ class SpatialPitch:
         Evaluate the per-interval functions as compiled C (:mod:`ocp.codegen`). None
         (default): when a C compiler is available and ``OCP_COMPILE`` is not 0; False:
         interpreted by CasADi. :attr:`compiled` says which is used.
-    interior : bool
-        Also bound the state polynomials (ranges of motion, rate guard) at the midpoints
-        between consecutive nodes of every interval (:func:`ocp.spatial.pitch_nlp.
-        interior_rows`: linear rows, ``d`` points per interval), so that the motion between
-        nodes cannot leave the bounds unseen. Default False (the nodes only).
-        :meth:`constraint_bounds` gives their bounds.
+    interior : {None, "midpoints", "bernstein"}
+        How the ranges of motion and the rate guard hold between the nodes (linear rows of
+        :func:`ocp.spatial.pitch_nlp.interior_rows`, bounds from :meth:`constraint_bounds`).
+        None (default): at the nodes only. ``"midpoints"``: also at the midpoints between
+        consecutive nodes (``d`` points per interval; the polynomial may still leave the
+        bounds between them). ``"bernstein"``: the inner Bernstein coefficients of every
+        state polynomial bounded instead of its inner nodes, which bounds the polynomial
+        on the whole interval (convex-hull property; conservative) with no redundant rows.
     smoothing : float
         Weight ``rho`` >= 0 of a control-smoothing term added to the objective (scaled, so
         in units of 10 m/s): ``rho * sum_k sum_i ((u_k,i - u_k-1,i) / s_u,i)^2``, the squared
@@ -189,7 +199,7 @@ class SpatialPitch:
 
     def __init__(self, chain: SpatialChain | None = None, N: int = 40, degree: int = 3,
                  ipopt: dict | None = None, torque: TorqueModel | None = None, scaled: bool = True,
-                 compiled: bool | None = None, interior: bool = False, smoothing: float = 0.0):
+                 compiled: bool | None = None, interior: str | None = None, smoothing: float = 0.0):
         chain = PitchProblem().chain if chain is None else chain
         if not isinstance(chain, SpatialChain):
             raise FieldError("chain", f"chain must be a SpatialChain, got {type(chain).__name__}")
@@ -225,9 +235,13 @@ class SpatialPitch:
         pT = ca.vertcat(ca.DM(self._p), float(self.N), sx, su, sT, sr, ptau)
         IDX = interval_indices(self.N, nq, nu, d)
         n_g = fn["nr"] * self.N
-        # the state polynomials bounded at interior points too (linear rows, scale-free)
-        self.interior = interior_points(sc.tau) if interior else np.zeros(0)
-        A = interior_rows(self.N, nq, nu, d, sc.tau, self.interior)
+        # the state polynomials bounded between the nodes too (linear rows, scale-free)
+        if interior not in (None, "midpoints", "bernstein"):
+            raise FieldError("interior", f"interior must be None, 'midpoints' or 'bernstein', got {interior!r}")
+        self.interior = interior
+        rows = {None: np.zeros((0, d + 1)), "midpoints": lagrange_basis(sc.tau, interior_points(sc.tau)),
+                "bernstein": bernstein_rows(sc.tau) if d > 1 else np.zeros((0, d + 1))}[interior]
+        A = interior_rows(self.N, nq, nu, d, rows)
         self.n_interior, self._interior_rows = A.shape[0], A
         lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", n_g + self.n_interior)
         g, g_j, J, Hc = assemble(fn, IDX, self.n_w, w, pT, lam_g[:n_g])
@@ -326,6 +340,9 @@ class SpatialPitch:
         nq, N, K = self.nq, self.N, self.N * self.degree + 1
         lo_x = np.tile(np.concatenate([prob.rom[:, 0], -prob.rate_limit * np.ones(nq)]), (K, 1))
         hi_x = np.tile(np.concatenate([prob.rom[:, 1], prob.rate_limit * np.ones(nq)]), (K, 1))
+        if self.interior == "bernstein":  # implied by the coefficients' bounds: not repeated
+            inner = np.arange(K) % self.degree != 0
+            lo_x[inner], hi_x[inner] = -np.inf, np.inf
         lo_x[0] = hi_x[0] = np.concatenate([prob.start, np.zeros(nq)])
         lo_u, hi_u = self.torque.control_bounds(prob)
         lbx = np.concatenate([[prob.horizon[0]], np.tile(lo_u, N), lo_x.ravel()])

@@ -33,7 +33,8 @@ from ocp import codegen
 from ocp.optimal.collocation import scheme
 from ocp.spatial.rnea import rnea
 
-__all__ = ["interval_functions", "assemble", "interior_rows", "interior_points", "lagrange_basis"]
+__all__ = ["interval_functions", "assemble", "interior_rows", "interior_points", "lagrange_basis",
+           "bernstein_rows"]
 
 _CACHE: dict = {}
 
@@ -240,13 +241,30 @@ def interior_points(nodes) -> np.ndarray:
     return 0.5 * (nodes[:-1] + nodes[1:])
 
 
-def interior_rows(N: int, nq: int, nu: int, degree: int, nodes, points) -> ca.DM:
-    """The linear map from the NLP's variables ``w`` (n_w,) to the state polynomials'
-    values at ``points`` of every interval: rows interval-major, per point the ``2 nq``
-    states. Scale-free: applied to the scaled ``w~`` it gives the scaled states (each row
-    involves one state's nodes only), so its bounds are the state bounds divided by the
-    state scales."""
-    L = lagrange_basis(nodes, points)
+def bernstein_rows(nodes) -> np.ndarray:
+    """``(d - 1, d + 1)``: the inner Bernstein coefficients ``c_1..c_(d-1)`` of the degree-``d``
+    polynomial through its values at ``nodes`` (on [0, 1], first 0, last 1). With ``c_0``
+    and ``c_d`` the values at 0 and 1, the polynomial lies within ``[min c, max c]`` on the
+    whole interval (the convex-hull property), so bounding the coefficients bounds the
+    polynomial everywhere; the ``d + 1`` coefficients are an invertible map of the ``d + 1``
+    node values (no redundant rows)."""
+    from math import comb
+
+    nodes = np.asarray(nodes, float)
+    d = len(nodes) - 1
+    B = np.array([[comb(d, i) * t ** i * (1 - t) ** (d - i) for i in range(d + 1)] for t in nodes])
+    return np.linalg.inv(B)[1:d]
+
+
+def interior_rows(N: int, nq: int, nu: int, degree: int, L) -> ca.DM:
+    """The linear map from the NLP's variables ``w`` (n_w,) to ``L @ x`` of every interval's
+    node values ``x`` ((d + 1), per state): e.g. ``L = lagrange_basis(nodes, points)``, the
+    state polynomials at ``points``, or :func:`bernstein_rows`. Rows interval-major, per row
+    of ``L`` the ``2 nq`` states. Scale-free: applied to the scaled ``w~`` it gives the
+    scaled quantities (each row involves one state's nodes only), so its bounds are the
+    state bounds divided by the state scales."""
+    L = np.atleast_2d(np.asarray(L, float))
+    points = L
     nx, x0 = 2 * nq, 1 + nu * N
     rows, cols, vals = [], [], []
     for k in range(N):

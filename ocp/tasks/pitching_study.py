@@ -55,6 +55,21 @@ QUICK_N = 10
 PLANAR_N, PLANAR_QUICK_N, PLANAR_MAX_N = 24, 16, 120
 #: The finest pitch mesh the study refines to when an optimum fails verification.
 MAX_N = 80
+#: Radau degree of the pitch: degree 3 re-simulates 1.2 % apart at N = 40 (its collocation
+#: error in the first intervals, amplified by the open-loop motion), degree 4 0.02 %
+#: (docs/pitching_validation.md, the diagnosis).
+DEGREE = 4
+#: Weight of the control smoothing (``SpatialPitch(smoothing=...)``, units of 10 m/s on the
+#: squared jumps of the scaled torques): it removes torque chattering between the bounds.
+SMOOTHING = 1e-3
+#: IPOPT settings of the second stage (the ranges and the rate guard held on the whole
+#: motion, ``interior="bernstein"``, warm-started from the first): the barrier parameter
+#: starts small and decreases monotonically (the warm start is near the optimum), the
+#: start point is pushed little off its bounds, and the solve stops at IPOPT's acceptable
+#: level 1e-4 (its last 250 iterations at 1e-8 move the objective by 1e-4 of itself:
+#: measured, the docs) when 10 consecutive iterates reach it.
+REFINE_IPOPT = {"mu_strategy": "monotone", "mu_init": 1e-5, "bound_push": 1e-6, "bound_frac": 1e-6,
+                "acceptable_tol": 1e-4, "acceptable_iter": 10}
 #: Verification of the pitch: the re-simulated release velocity within 1 % of the
 #: collocated one (the planar verification's tolerance, ``VerifyOptions().tol``), the
 #: angles within the ranges of motion to 0.005 rad and the rates within the rate guard to
@@ -80,6 +95,7 @@ class PitchRun:
     n_variables: int
     n_constraints: int
     meshes: tuple = ()  # (N, verified, why) of every mesh tried, in order
+    first_stage: object = None  # the first stage's result (bounds at the nodes only), unverified
 
 
 def solve_pitch(N: int = DEFAULT_N, problem: PitchProblem | None = None, per_interval: int = 20,
@@ -87,6 +103,12 @@ def solve_pitch(N: int = DEFAULT_N, problem: PitchProblem | None = None, per_int
     """Build the pitch NLP with ``N`` intervals and solve it from the default guess, verified;
     while the optimum fails :func:`pitch_status`, solve again on twice the intervals, up to
     ``max_N``.
+
+    Each mesh is solved in two stages with degree :data:`DEGREE` and smoothing
+    :data:`SMOOTHING`: first with the ranges of motion and the rate guard at the nodes only
+    (from the default guess), then, warm-started from that optimum, with them held on the
+    whole of every state polynomial (``interior="bernstein"``, IPOPT settings
+    :data:`REFINE_IPOPT`): the second stage's optimum is the one verified.
 
     Parameters
     ----------
@@ -112,13 +134,16 @@ def solve_pitch(N: int = DEFAULT_N, problem: PitchProblem | None = None, per_int
     meshes, n, build = [], int(N), 0.0
     while True:
         t0 = time.perf_counter()
-        nlp = SpatialPitch(prob.chain, N=n)
+        first = SpatialPitch(prob.chain, N=n, degree=DEGREE, smoothing=SMOOTHING)
+        nlp = SpatialPitch(prob.chain, N=n, degree=DEGREE, smoothing=SMOOTHING, interior="bernstein",
+                           ipopt=REFINE_IPOPT)
         build += time.perf_counter() - t0
-        res = nlp.solve(prob, per_interval=per_interval)
+        start = first.solve(prob, verify=False)
+        res = nlp.solve(prob, guess=start.w, per_interval=per_interval)
         ok, why = pitch_status(res)
         meshes.append((n, ok, why))
         if ok or 2 * n > max_N:
-            return PitchRun(res, prob, n, build, nlp.n_w, nlp.n_g, tuple(meshes))
+            return PitchRun(res, prob, n, build, nlp.n_w, nlp.n_g + nlp.n_interior, tuple(meshes), start)
         n *= 2
 
 
