@@ -139,3 +139,27 @@ def test_refuses_a_foreign_output_before_computing(tmp_path):
                        text=True, env=dict(os.environ, MPLBACKEND="Agg"), cwd=ROOT, timeout=120)
     assert p.returncode == 2
     assert (foreign / "notes.txt").read_text() == "keep" and sorted(os.listdir(foreign)) == ["notes.txt"]
+
+
+def test_the_default_pitch_and_the_arm_on_a_fixed_trunk_verify():
+    """The study's pitch at its defaults (N = DEFAULT_N, degree DEGREE, two stages; about 25 s)
+    and the same for the arm on a fixed trunk
+    verifies by the study's rule (IPOPT converged, the re-simulated release velocity within
+    REL_TOL, the motion within the ranges to ROM_TOL and the rate guard to RATE_TOL on the
+    dense grid), at the first mesh, while its first stage (bounds at the nodes only) leaves
+    the rate guard between the nodes by more than RATE_TOL: the second stage is what holds
+    the bounds on the whole motion. Dropping it, a degree-3 mesh, or interior rows with the
+    wrong offsets fail here (measured: degree 3 re-simulates 1.2 % apart; the first stage
+    exceeds the guard by 6.7 rad/s)."""
+    from ocp.spatial.pitch import SpatialPitch
+    from ocp.tasks import pitching_study as ps
+
+    run = ps.solve_pitch()
+    ok, why = ps.pitch_status(run.result)
+    assert ok, why
+    assert [m[0] for m in run.meshes] == [ps.DEFAULT_N]
+    first = SpatialPitch(run.problem.chain, N=run.N, degree=ps.DEGREE).verify(run.problem, run.first_stage)
+    assert first.rate_violation > ps.RATE_TOL
+    arm = ps.solve_pitch(problem=ps.arm_only_problem(run.problem))
+    ok, why = ps.pitch_status(arm.result)
+    assert ok, why

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ocp.tasks.pitching_study import LICENCE_LINE, RATE_TOL, REL_TOL, ROM_TOL
+from ocp.tasks.pitching_study import DEGREE, LICENCE_LINE, RATE_TOL, REL_TOL, ROM_TOL, SMOOTHING
 
 __all__ = ["fmt", "comparison_markdown", "write_report"]
 
@@ -140,8 +140,13 @@ def write_report(path, table, run, planar, status, settings: dict, quick: bool, 
           "`ocp.spatial.strengths` (each rotation's stronger direction's isometric strength, symmetric; "
           "pelvis and trunk axial rotation **assumed**, the others sourced: docs/spatial_strengths.md) "
           "and its ranges of motion, from rest; maximal forward ball velocity at a free "
-          f"release time. Radau-3 collocation, N = {run.N} ({run.n_variables} variables, {run.n_constraints} "
-          f"equations); IPOPT: {res.status}, {res.iterations} iterations.",
+          f"release time. Radau-{DEGREE} collocation, N = {run.N} ({run.n_variables} variables, "
+          f"{run.n_constraints} constraints), the torques' jumps penalised with weight {SMOOTHING:g}; solved "
+          "in two stages: the ranges of motion and the rate guard at the nodes, then (warm-started) on the "
+          "whole of every state polynomial (its Bernstein coefficients bounded); IPOPT: "
+          + (f"{run.first_stage.status}, {run.first_stage.iterations} iterations, then "
+             if getattr(run, "first_stage", None) is not None else "")
+          + f"{res.status}, {res.iterations} iterations.",
           "* **Planar arm** (the comparator): the human study's male three-segment arm (de Leva 1996 reference "
           "subject, 73 kg, 1.741 m; `ocp.tasks.human.make_case('male', 3, 'ball')`) throwing the same 0.145 kg "
           "ball forward in the sagittal plane with **ideal torque sources** at its muscles' isometric "
