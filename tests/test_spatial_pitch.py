@@ -103,9 +103,10 @@ def test_default_problem_is_the_stated_pose_at_rest():
 @pytest.mark.e2e
 @pytest.mark.skipif(not os.environ.get("OCP_SLOW_TESTS"),
                     reason="the full spatial pitch solves in 8-40 s (96-155 IPOPT iterations) on "
-                           "the shared machine, and its optimum with the sourced strengths does not "
-                           "verify at N = 40 (re-simulated 1.16 % apart, docs/pitching_validation.md): "
-                           "set OCP_SLOW_TESTS=1 to run it")
+                           "the shared machine, and its degree-3 optimum with the sourced strengths "
+                           "does not verify at N = 40 (re-simulated 1.16 % apart; the study's degree-4, "
+                           "two-stage pitch does: tests/test_pitching_study.py, "
+                           "docs/pitching_validation.md): set OCP_SLOW_TESTS=1 to run it")
 def test_pitch_solves_from_its_default_guess_and_its_resimulation_agrees():
     """N = 40 from the default guess: IPOPT succeeds; CVODES on the optimum's torques gives
     the release velocity within 1 % (the collocation's error at h = T/40 with rates up to
