@@ -43,7 +43,8 @@ from ocp.tasks import human
 from ocp.tasks.pitching_data import LICENCE, RESTRICTION, load_summary
 
 __all__ = ["DEFAULT_N", "QUICK_N", "MAX_N", "PLANAR_N", "PLANAR_QUICK_N", "REL_TOL", "ROM_TOL", "RATE_TOL",
-           "DATA_SOURCE", "LICENCE_LINE", "PitchRun", "solve_pitch", "pitch_status", "solve_planar",
+           "DATA_SOURCE", "LICENCE_LINE", "DEGREE", "SMOOTHING", "FIRST_IPOPT", "REFINE_IPOPT", "PitchRun",
+           "solve_pitch", "pitch_status", "solve_planar",
            "pitch_quantities", "planar_quantities", "comparison_table", "ROWS", "fixed_trunk_chain",
            "arm_only_problem", "ARM_FROM", "release_posture", "AT_BOUND_RAD"]
 
@@ -68,6 +69,10 @@ SMOOTHING = 1e-3
 #: start point is pushed little off its bounds, and the solve stops at IPOPT's acceptable
 #: level 1e-4 (its last 250 iterations at 1e-8 move the objective by 1e-4 of itself:
 #: measured, the docs) when 10 consecutive iterates reach it.
+#: IPOPT settings of the first stage: its optimum is only the second stage's warm start, so
+#: it stops at tol 1e-4 (measured: 89 iterations instead of 99 at 1e-8, and the second stage
+#: 66 instead of 73, to an optimum 0.02 % apart, both verified).
+FIRST_IPOPT = {"tol": 1e-4}
 REFINE_IPOPT = {"mu_strategy": "monotone", "mu_init": 1e-5, "bound_push": 1e-6, "bound_frac": 1e-6,
                 "acceptable_tol": 1e-4, "acceptable_iter": 10}
 #: Verification of the pitch: the re-simulated release velocity within 1 % of the
@@ -106,9 +111,10 @@ def solve_pitch(N: int = DEFAULT_N, problem: PitchProblem | None = None, per_int
 
     Each mesh is solved in two stages with degree :data:`DEGREE` and smoothing
     :data:`SMOOTHING`: first with the ranges of motion and the rate guard at the nodes only
-    (from the default guess), then, warm-started from that optimum, with them held on the
-    whole of every state polynomial (``interior="bernstein"``, IPOPT settings
-    :data:`REFINE_IPOPT`): the second stage's optimum is the one verified.
+    (from the default guess, IPOPT settings :data:`FIRST_IPOPT`), then, warm-started from
+    that optimum, with them held on the whole of every state polynomial
+    (``interior="bernstein"``, IPOPT settings :data:`REFINE_IPOPT`): the second stage's
+    optimum is the one verified.
 
     Parameters
     ----------
@@ -134,7 +140,7 @@ def solve_pitch(N: int = DEFAULT_N, problem: PitchProblem | None = None, per_int
     meshes, n, build = [], int(N), 0.0
     while True:
         t0 = time.perf_counter()
-        first = SpatialPitch(prob.chain, N=n, degree=DEGREE, smoothing=SMOOTHING)
+        first = SpatialPitch(prob.chain, N=n, degree=DEGREE, smoothing=SMOOTHING, ipopt=FIRST_IPOPT)
         nlp = SpatialPitch(prob.chain, N=n, degree=DEGREE, smoothing=SMOOTHING, interior="bernstein",
                            ipopt=REFINE_IPOPT)
         build += time.perf_counter() - t0
