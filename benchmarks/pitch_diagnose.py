@@ -10,7 +10,8 @@ between the nodes; the torques' sign switches and the nodes at a bound per coord
 
 Usage::
 
-    python benchmarks/pitch_diagnose.py [--N 40] [--degree 3] [--interior] [--smoothing 0]
+    python -P benchmarks/pitch_diagnose.py [--N 40] [--degree 3] [--smoothing 0]
+        [--interior none|midpoints|bernstein]
 """
 
 from __future__ import annotations
@@ -29,12 +30,13 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--N", type=int, default=40)
     ap.add_argument("--degree", type=int, default=3)
-    ap.add_argument("--interior", action="store_true")
+    ap.add_argument("--interior", choices=("none", "midpoints", "bernstein"), default="none")
     ap.add_argument("--smoothing", type=float, default=0.0)
     a = ap.parse_args(argv)
     prob = PitchProblem()
     ch, nq, names = prob.chain, prob.chain.nq, prob.chain.coordinate_names
-    nlp = SpatialPitch(ch, N=a.N, degree=a.degree, interior=a.interior, smoothing=a.smoothing)
+    interior = None if a.interior == "none" else a.interior
+    nlp = SpatialPitch(ch, N=a.N, degree=a.degree, interior=interior, smoothing=a.smoothing)
     r = nlp.solve(prob)
     c, N, d, T, X = r.check, a.N, a.degree, r.T, r.X
     print(f"N={N} d={d} interior={a.interior} smoothing={a.smoothing}: build {nlp.build_time:.1f} s, "

@@ -77,3 +77,6 @@ def test_jump_matrix_differences_consecutive_controls_and_smoothing_is_checked()
         with pytest.raises(FieldError, match="smoothing") as exc:
             SpatialPitch(default_chain(), N=2, smoothing=bad)
         assert exc.value.field == "smoothing"
+    with pytest.raises(FieldError, match="interior must be None, 'midpoints' or 'bernstein'") as exc:
+        SpatialPitch(default_chain(), N=2, interior=True)
+    assert exc.value.field == "interior"
