@@ -51,9 +51,11 @@ def main(argv=None) -> None:
         v = prob.direction @ tr.point_velocity("ball")[-1]
         rel = 100 * (v - r.release_velocity) / r.release_velocity
         print(f"  re-simulated from interval {k:3d}: {rel:+.4f} %")
-    loc = np.array([np.concatenate(simulate_spatial(ch, [0, h], r.tau[k], Xn[k][:nq], Xn[k][nq:],
-                                                    per_interval=1).__dict__[f][-1] for f in ("q", "qd"))
-                    - Xn[k + 1] for k in range(N)])
+    def one_interval(k):
+        tr = simulate_spatial(ch, [0, h], r.tau[k], Xn[k][:nq], Xn[k][nq:], per_interval=1)
+        return np.concatenate([tr.q[-1], tr.qd[-1]]) - Xn[k + 1]
+
+    loc = np.array([one_interval(k) for k in range(N)])
     worst = np.abs(loc[:, nq:]).max(1)
     print("local defect, largest |rate error| per interval (rad/s):", np.array2string(worst, precision=4))
     L = lagrange_basis(nlp.tau_nodes, np.linspace(0, 1, 41))
