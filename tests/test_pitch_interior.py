@@ -6,7 +6,7 @@ import pytest
 from ocp.errors import FieldError
 from ocp.optimal.collocation import scheme
 from ocp.spatial.pitch import SpatialPitch, _jump_matrix
-from ocp.spatial.pitch_nlp import interior_points, lagrange_basis
+from ocp.spatial.pitch_nlp import bernstein_rows, interior_points, lagrange_basis
 from ocp.spatial.pitch_problem import PitchProblem, default_chain
 
 pytestmark = pytest.mark.unit
@@ -80,3 +80,34 @@ def test_jump_matrix_differences_consecutive_controls_and_smoothing_is_checked()
     with pytest.raises(FieldError, match="interior must be None, 'midpoints' or 'bernstein'") as exc:
         SpatialPitch(default_chain(), N=2, interior=True)
     assert exc.value.field == "interior"
+
+
+@pytest.mark.parametrize("d", [2, 3, 4])
+def test_bernstein_rows_recover_the_coefficients_and_replace_the_inner_node_bounds(d):
+    """From the node values of ``sum_i c_i B_i,d(t)`` (random ``c``), the rows give back the
+    inner coefficients ``c_1..c_(d-1)`` (1e-10: the conditioning of the node-to-coefficient
+    map); a polynomial whose coefficients lie in [0, 1] stays in [0, 1] on a fine grid (the
+    property the bounds rely on). With ``interior="bernstein"`` the NLP's inner nodes are
+    unbounded (their bounds implied) while the interval ends keep the ranges: a bound left
+    on an inner node (redundant rows) or removed from an end node fails here."""
+    from math import comb
+
+    nodes = scheme("radau", d).tau
+    rng = np.random.default_rng(d)
+    c = rng.uniform(0.0, 1.0, d + 1)
+
+    def poly(t):
+        return sum(c[i] * comb(d, i) * t ** i * (1 - t) ** (d - i) for i in range(d + 1))
+
+    np.testing.assert_allclose(bernstein_rows(nodes) @ poly(nodes), c[1:d], atol=1e-10)
+    fine = poly(np.linspace(0.0, 1.0, 401))
+    assert fine.min() >= c.min() - 1e-12 and fine.max() <= c.max() + 1e-12
+    if d == 4:
+        prob = PitchProblem()
+        nlp = SpatialPitch(prob.chain, N=2, degree=d, interior="bernstein")
+        assert nlp.n_interior == 2 * (d - 1) * 2 * nlp.nq
+        lbx, _ = nlp.bounds(prob)
+        lo = lbx[1 + nlp.nu * 2:].reshape(2 * d + 1, 2 * nlp.nq)
+        inner = np.arange(2 * d + 1) % d != 0
+        assert np.all(np.isinf(lo[inner])) and np.all(np.isfinite(lo[~inner]))
+        np.testing.assert_allclose(lo[d, :nlp.nq], prob.rom[:, 0])
