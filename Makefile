@@ -28,8 +28,7 @@ install: $(STAMP)
 run: $(RUN_STAMP)
 	MPLBACKEND=Agg $(PY) studies/run_all.py
 
-# the pitching validation study runs apart until its pitch verifies and fits make run's
-# 10 minutes (docs/pitching_validation.md)
+# the pitching validation study alone (make run runs it too)
 pitching: $(RUN_STAMP)
 	MPLBACKEND=Agg $(PY) studies/pitching.py
 

@@ -1,8 +1,8 @@
 """Run every study with its embedded defaults: ``make run``.
 
 Two lanes run at the same time (:func:`ocp.run.lanes.run_lanes`): the paper's forward case,
-the free-versus-optimised comparison and the sweeps in one; the human-arm strikes in the
-other. On two cores each lane's serial phases (delay searches, reports, figures) leave a
+the free-versus-optimised comparison and the sweeps in one; the human-arm strikes and the
+pitching validation in the other. On two cores each lane's serial phases (delay searches, reports, figures) leave a
 core that the other lane's solves use; alone one after another the studies take about
 10 % more wall time. Each study writes only its own folder under ``results/`` and its
 numbers do not depend on the load, so the results are the same as the studies run one by
@@ -28,10 +28,10 @@ from ocp.run.lanes import Command, run_lanes
 HERE = Path(__file__).resolve().parent
 
 #: the lanes: each a list of study scripts run one after another
-LANES = (("paper_forward", "free_vs_optimal", "sweeps"), ("human_strike",))
+LANES = (("paper_forward", "free_vs_optimal", "sweeps"), ("human_strike", "pitching"))
 #: studies left out of make run, with the reason (tests/test_lanes.py checks that every other
 #: study in this folder is in a lane)
-NOT_RUN = {"pitching": "its pitch does not verify yet (docs/pitching_validation.md); make pitching"}
+NOT_RUN: dict[str, str] = {}
 
 
 def main(argv=None) -> int:
