@@ -50,6 +50,7 @@ from ocp.io import (
 from ocp.spatial.joint_power import spatial_joint_power
 from ocp.spatial.pitch_problem import COORDINATES
 from ocp.tasks import pitching_figures as pfig
+from ocp.tasks import pitching_report as pr
 from ocp.tasks import pitching_study as ps
 from ocp.tasks.pitching_data import load_provenance
 from ocp.tasks.pitching_report import write_report
@@ -178,6 +179,9 @@ def main(argv=None) -> int:
             "planar_arm": {"case": case.group, "actuators": "ideal (isometric strengths)",
                            "status": planar.status, "message": planar.message,
                            "verification": planar.verification, "problem": case.problems["ideal"].to_dict()},
+            "physical": {col: {"physical": not pr.beyond_data(table, col),
+                               "beyond_fastest_pitch": pr.beyond_data(table, col)}
+                         for col in ("model_pitch", "arm_only", "planar_arm")},
             "versions": versions(),
         }, digits=RESULT_DIGITS, timings=tm)
         tm.add("planar_wall_time_s", planar_wall)

@@ -2,11 +2,11 @@
 
 Two lanes run at the same time (:func:`ocp.run.lanes.run_lanes`): the paper's forward case,
 the free-versus-optimised comparison and the sweeps in one; the human-arm strikes and the
-pitching validation in the other. On two cores each lane's serial phases (delay searches, reports, figures) leave a
-core that the other lane's solves use; alone one after another the studies take about
-10 % more wall time. Each study writes only its own folder under ``results/`` and its
-numbers do not depend on the load, so the results are the same as the studies run one by
-one. Every output line carries its study's name.
+pitching validation in the other. On two cores each lane's serial phases (delay searches,
+reports, figures, the pitch's single-process solves) leave a core that the other lane's
+solves use. Each study writes only its own folder under ``results/`` and its numbers do not
+depend on the load, so the results are the same as the studies run one by one. Every output
+line carries its study's name.
 
 Usage::
 

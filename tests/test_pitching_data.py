@@ -56,6 +56,8 @@ def test_summarise_converts_units_and_joins_on_session_pitch(tmp_path):
     assert np.isclose(s.loc["ball_speed", "median"], 12.0 * 0.44704, rtol=1e-15)
     assert np.isclose(s.loc["ball_speed", "q1"], np.percentile(speed, 25) * 0.44704, rtol=1e-15)
     assert np.isclose(s.loc["peak_pelvis_rotation_velocity", "q3"], 23.0 * np.pi / 180, rtol=1e-15)
+    assert np.isclose(s.loc["ball_speed", "min"], 10.0 * 0.44704, rtol=1e-15)  # the slowest pitch
+    assert np.isclose(s.loc["ball_speed", "max"], 14.0 * 0.44704, rtol=1e-15)  # the fastest
     assert np.isclose(s.loc["height", "median"], 1.82) and np.isclose(s.loc["mass", "q1"], 81.0)
     assert (s["n"] == 5).all() and (s["n_pitchers"] == 3).all()
     assert prov["files"]["poi_metrics.csv"]["sha256"] == pd_mod._sha256(tmp_path / "poi_metrics.csv")
@@ -72,6 +74,7 @@ def test_shipped_summary_and_provenance_are_there():
     table = load_summary()
     assert list(table.index) == [name for name, *_ in COLUMNS]
     assert (table["q1"] <= table["median"]).all() and (table["median"] <= table["q3"]).all()
+    assert (table["min"] <= table["q1"]).all() and (table["q3"] <= table["max"]).all()
     prov = load_provenance()
     assert "CC BY-NC-SA 4.0" in prov["licence"]
     assert prov["additional_restriction"] == RESTRICTION
@@ -91,7 +94,7 @@ def test_shipped_summary_equals_what_the_code_computes_from_the_data():
     assert list(summary["quantity"]) == list(shipped["quantity"])
     assert (summary["n"].to_numpy() == shipped["n"].to_numpy()).all()
     assert (summary["n_pitchers"].to_numpy() == shipped["n_pitchers"].to_numpy()).all()
-    for stat in ("q1", "median", "q3"):
+    for stat in ("q1", "median", "q3", "min", "max"):
         assert np.allclose(summary[stat], shipped[stat], rtol=1e-9, atol=0)
     assert prov == load_provenance()
     licence_text = " ".join((Path(DATA) / "LICENSE-DATA.md").read_text().replace(">", " ").split())

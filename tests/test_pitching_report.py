@@ -75,3 +75,24 @@ def test_a_peak_rate_at_the_rate_guard_is_said_to_be_set_by_it(tmp_path):
     ir = next(ln for ln in lines if ln.startswith("* peak_shoulder_internal_rotation_velocity:"))
     el = next(ln for ln in lines if ln.startswith("* peak_elbow_extension_velocity:"))
     assert "rate guard" in ir and "rate guard" not in el
+
+
+def test_speeds_and_rates_beyond_the_fastest_pitch_are_labelled_non_physical():
+    """A model ball speed above the data's fastest pitch (data_max) makes that model
+    NON-PHYSICAL, named with the quantity; just below it, physical; an energy beyond the data
+    alone does not (the labels are for what a human body can do: speeds and rates). Catches
+    the comparison the wrong way round, the wrong column, energies counted."""
+    from ocp.tasks.pitching_report import beyond_data, physical_lines
+    from ocp.tasks.pitching_study import ROWS, comparison_table
+
+    table0 = comparison_table({k: np.nan for k, *_ in ROWS}, {}, {})
+    fastest = float(table0.set_index("quantity").loc["ball_speed", "data_max"])
+    joules = float(table0.set_index("quantity").loc["elbow_generation", "data_max"])
+    over = comparison_table({"ball_speed": 1.01 * fastest}, {"ball_speed": 0.99 * fastest,
+                                                              "elbow_generation": 2 * joules}, {})
+    assert beyond_data(over, "model_pitch") == [f"ball_speed {fmt(1.01 * fastest)} m/s (fastest pitch "
+                                                 f"{fmt(fastest)})"]
+    assert beyond_data(over, "planar_arm") == [] and beyond_data(over, "arm_only") == []
+    lines = physical_lines(over)
+    assert "NON-PHYSICAL" in lines[0] and "ball_speed" in lines[0]
+    assert all("NON-PHYSICAL" not in ln for ln in lines[1:])

@@ -122,8 +122,8 @@ def summarise(folder) -> tuple[pd.DataFrame, dict]:
     -------
     summary : DataFrame
         One row per quantity of :data:`COLUMNS`: ``quantity, unit, source_column, n,
-        n_pitchers, q1, median, q3, meaning`` (values in the stated unit; missing values
-        left out of the counts).
+        n_pitchers, q1, median, q3, min, max, meaning`` (values in the stated unit; missing
+        values left out of the counts; ``min`` and ``max`` the smallest and largest pitch).
     provenance : dict
         Source repository, commit, files with their sha256, licence and restriction.
     """
@@ -140,7 +140,7 @@ def summarise(folder) -> tuple[pd.DataFrame, dict]:
         q1, med, q3 = np.percentile(x, [25, 50, 75])
         rows.append({"quantity": name, "unit": unit, "source_column": col, "n": int(x.size),
                      "n_pitchers": int(table.loc[ok, "user"].nunique()), "q1": q1, "median": med,
-                     "q3": q3, "meaning": meaning})
+                     "q3": q3, "min": float(x.min()), "max": float(x.max()), "meaning": meaning})
     provenance = {
         "description": "Median and quartiles (per pitch) of fastball pitching data, the validation "
                        "targets of ocp's pitching model",
@@ -158,7 +158,8 @@ def summarise(folder) -> tuple[pd.DataFrame, dict]:
                         "(mph to m/s, deg/s to rad/s). The code that computed it is MIT.",
         "additional_restriction": RESTRICTION,
         "computed_by": "ocp.tasks.pitching_data.summarise (tools/derive_pitching_stats.py)",
-        "statistics": "per pitch; quartiles by linear interpolation (numpy.percentile default)",
+        "statistics": "per pitch; quartiles by linear interpolation (numpy.percentile default); "
+                      "min and max: the smallest and largest pitch",
     }
     return pd.DataFrame(rows), provenance
 
@@ -185,8 +186,12 @@ def load_provenance() -> dict:
     return json.loads(PROVENANCE_PATH.read_text())
 
 
+#: The statistics of the summary, per quantity.
+STATS = ("q1", "median", "q3", "min", "max")
+
+
 def summary_value(quantity: str, stat: str = "median") -> float:
-    """One statistic (``"q1"``, ``"median"``, ``"q3"``) of a quantity, in its unit.
+    """One statistic (``"q1"``, ``"median"``, ``"q3"``, ``"min"``, ``"max"``) of a quantity, in its unit.
 
     Raises
     ------
@@ -196,6 +201,6 @@ def summary_value(quantity: str, stat: str = "median") -> float:
     table = load_summary()
     if quantity not in table.index:
         raise KeyError(f"quantity {quantity!r} is not in the pitching summary; known: {list(table.index)}")
-    if stat not in ("q1", "median", "q3"):
-        raise KeyError(f"stat must be 'q1', 'median' or 'q3', got {stat!r}")
+    if stat not in STATS:
+        raise KeyError(f"stat must be one of {STATS}, got {stat!r}")
     return float(table.loc[quantity, stat])

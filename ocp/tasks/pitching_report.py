@@ -11,10 +11,39 @@ import numpy as np
 
 from ocp.tasks.pitching_study import DEGREE, LICENCE_LINE, RATE_TOL, REL_TOL, ROM_TOL, SMOOTHING
 
-__all__ = ["fmt", "comparison_markdown", "write_report"]
+__all__ = ["fmt", "comparison_markdown", "write_report", "beyond_data", "physical_lines"]
 
 COLUMNS = ("quantity", "unit", "model_pitch", "arm_only", "planar_arm", "data_q1", "data_median", "data_q3",
-           "data_column")
+           "data_max", "data_column")
+
+#: The units of the quantities whose model values beyond the fastest measured pitch make a
+#: model non-physical: the ball speed and the peak angular velocities (the energies follow).
+PHYSICAL_UNITS = ("m/s", "rad/s")
+
+
+def beyond_data(table, col: str) -> list[str]:
+    """The speeds and peak rates (units :data:`PHYSICAL_UNITS`) of the model column ``col``
+    above the fastest of the measured pitches (``data_max``): an empty list when the model
+    stays within what the 411 pitchers did."""
+    out = []
+    for _, r in table.iterrows():
+        m, hi = float(r[col]), float(r["data_max"])
+        if r["unit"] in PHYSICAL_UNITS and math.isfinite(m) and math.isfinite(hi) and m > hi:
+            out.append(f"{r['quantity']} {fmt(m)} {r['unit']} (fastest pitch {fmt(hi)})")
+    return out
+
+
+def physical_lines(table) -> list[str]:
+    """One line per model: physical, or **NON-PHYSICAL** with the speeds and rates beyond
+    every measured pitch (:func:`beyond_data`)."""
+    lines = []
+    for col, name in (("model_pitch", "Pitch"), ("arm_only", "Spatial arm with the trunk fixed"),
+                      ("planar_arm", "Planar arm")):
+        over = beyond_data(table, col)
+        lines.append(f"* {name}: " + ("**NON-PHYSICAL**: beyond the fastest of the 411 measured pitches in "
+                                      + "; ".join(over) if over else
+                                      "within the measured pitches' speeds and peak rates") + ".")
+    return lines
 
 
 def fmt(x) -> str:
@@ -47,6 +76,10 @@ def _verdict(r, col, rate_limit=np.inf) -> str | None:
     else:
         where = "above the data's upper quartile" if m > hi else "below the data's lower quartile"
     ratio = f", {fmt(m / med)} x the median" if med != 0.0 else ""
+    hi_max = float(r["data_max"])
+    if np.isfinite(hi_max) and m > hi_max:
+        where += (f", beyond the largest of the measured pitches ({fmt(hi_max)}"
+                  + (": non-physical)" if r["unit"] in PHYSICAL_UNITS else ")"))
     at_guard = r["unit"] == "rad/s" and m >= GUARD_FRACTION * rate_limit
     guard = (f" (at the {fmt(rate_limit)} rad/s rate guard of the problem, a bound chosen for the "
              "collocation, not measured: the guard, not the model, sets it)" if at_guard else "")
@@ -179,7 +212,10 @@ def write_report(path, table, run, planar, status, settings: dict, quick: bool, 
           f"{fmt(c.rate_violation)} rad/s (tolerance {RATE_TOL:g}).",
           f"* Spatial arm with the trunk fixed: **{'verified' if arm_status[0] else 'NOT VERIFIED'}**: "
           f"{arm_status[1]}.",
-          f"* Planar arm: **{planar.status}**: {planar.message}", ""]
+          f"* Planar arm: **{planar.status}**: {planar.message}", "",
+          "Physical (every ball speed and peak angular velocity within those of the measured pitches: "
+          "a verified optimum beyond the fastest pitch is an optimum of the model, not a human throw):", "",
+          *physical_lines(table), ""]
     for name, r in (("Pitch", run), ("Spatial arm with the trunk fixed", arm)):
         if len(getattr(r, "meshes", ())) > 1:  # refined: every mesh tried and why it failed
             L += [f"* {name}: meshes tried " + "; ".join(
@@ -196,7 +232,8 @@ def write_report(path, table, run, planar, status, settings: dict, quick: bool, 
     if planar.status != "verified":
         L += ["**The planar arm's numbers are unverified too** (its status above).", ""]
     L += ["## Model against data", "",
-          "Data: per-pitch quartiles of 411 fastballs by 100 pitchers (`ocp/tasks/data/pitching_summary.csv`, "
+          "Data: per-pitch quartiles and the largest value (`data_max`) of 411 fastballs by 100 pitchers "
+          "(`ocp/tasks/data/pitching_summary.csv`, "
           "the "
           "column `data_column` names its quantity and the source's column). `n/a`: not in the model or not "
           "in the data. The same numbers are in `comparison.csv`.", ""]

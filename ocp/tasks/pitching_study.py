@@ -373,8 +373,9 @@ def comparison_table(pitch: dict, planar: dict, arm: dict | None = None) -> pd.D
     """Model (pitch, planar arm) beside the data's quartiles, one row per :data:`ROWS` entry.
 
     Columns: ``quantity, unit, model_pitch, arm_only`` (the pitch with the trunk fixed, NaN
-    when not run), ``planar_arm, data_q1, data_median, data_q3,
-    data_column`` (``pitching_summary.csv`` quantity and the source's column),
+    when not run), ``planar_arm, data_q1, data_median, data_q3, data_min, data_max`` (the
+    slowest and fastest of the measured pitches), ``data_column`` (``pitching_summary.csv``
+    quantity and the source's column),
     ``data_licence``, ``definition``. Data cells are NaN where the summary has no such
     quantity; ``pelvis_before_torso``'s data cells are 1 where the timing quartile is > 0.
     """
@@ -383,13 +384,14 @@ def comparison_table(pitch: dict, planar: dict, arm: dict | None = None) -> pd.D
     for key, unit, data_key, meaning in ROWS:
         row = {"quantity": key, "unit": unit, "model_pitch": pitch.get(key, np.nan),
                "arm_only": (arm or {}).get(key, np.nan), "planar_arm": planar.get(key, np.nan),
-               "data_q1": np.nan, "data_median": np.nan, "data_q3": np.nan, "data_column": "",
-               "data_licence": "", "definition": meaning}
+               "data_q1": np.nan, "data_median": np.nan, "data_q3": np.nan, "data_min": np.nan,
+               "data_max": np.nan, "data_column": "", "data_licence": "", "definition": meaning}
         if data_key is not None:
-            vals = [float(table.loc[data_key, s]) for s in ("q1", "median", "q3")]
+            vals = [float(table.loc[data_key, s]) for s in ("q1", "median", "q3", "min", "max")]
             if key == "pelvis_before_torso":
                 vals = [float(v > 0) for v in vals]
-            row.update(data_q1=vals[0], data_median=vals[1], data_q3=vals[2],
+            row.update(data_q1=vals[0], data_median=vals[1], data_q3=vals[2], data_min=vals[3],
+                       data_max=vals[4],
                        data_column=f"{data_key} (source column {table.loc[data_key, 'source_column']})",
                        data_licence="CC BY-NC-SA 4.0, The OpenBiomechanics Project")
         rows.append(row)
