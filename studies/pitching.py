@@ -121,8 +121,8 @@ def main(argv=None) -> int:
         (tmp / "figures").mkdir()
         tm = Timings(tmp)
         write_csv(table, tmp / "comparison.csv")
-        write_csv(tdf, tmp / "pitch_trajectory.csv", max_rows=4 * TRAJECTORY_ROWS)
-        write_csv(power, tmp / "pitch_joint_power.csv", max_rows=4 * TRAJECTORY_ROWS)
+        write_csv(tdf, tmp / "pitch_trajectory.csv", max_rows=2 * TRAJECTORY_ROWS)
+        write_csv(power, tmp / "pitch_joint_power.csv", max_rows=2 * TRAJECTORY_ROWS)
         label = "spatial pitch" + ("" if status[0] else " (UNVERIFIED)")
         ok = {"model_pitch": status[0], "arm_only": arm_status[0], "planar_arm": planar.status == "verified"}
         figs = {"figures/rates.png": lambda: pfig.rates_figure(table, ok),
