@@ -36,7 +36,7 @@ from ocp.model.spatial import SpatialChain
 from ocp.model.spatial_dynamics import spatial_symbolic
 from ocp.optimal.collocation import scheme
 from ocp.simulation.interrupt import casadi_call
-from ocp.spatial.pitch_guess import planned_guess
+from ocp.spatial.pitch_guess import planned_guess, state_guess
 from ocp.spatial.pitch_nlp import (
     assemble,
     bernstein_rows,
@@ -114,6 +114,8 @@ class PitchResult:
         The verification, if asked for.
     u : ndarray (N, nu) or None
         The controls per interval (the torque model's units; for ideal torques ``u = tau``).
+    a : ndarray (N d + 1, na) or None
+        The torque model's actuator states at the nodes (e.g. activations), None if it has none.
     """
 
     success: bool
@@ -129,6 +131,7 @@ class PitchResult:
     w: np.ndarray
     check: PitchCheck | None = field(default=None)
     u: np.ndarray | None = field(default=None)
+    a: np.ndarray | None = field(default=None)
 
 
 def problem_scales(prob: PitchProblem, torque: TorqueModel | None = None) -> dict:
@@ -139,15 +142,18 @@ def problem_scales(prob: PitchProblem, torque: TorqueModel | None = None) -> dic
     motion's span over the horizon's midpoint (rad/s: the mean rate of a sweep of the whole
     range); ``r``: the residual rows, the rate scales (kinematic rows, rad/s) and
     ``tau_max`` (dynamic rows, N m; 1 where ``tau_max`` is 0); ``f``: 10 m/s for the
-    objective (a ball velocity).
+    objective (a ball velocity). A torque model with actuator states appends to ``x`` their
+    scale 1 and to ``r`` its :meth:`~ocp.spatial.torque.TorqueModel.state_rate_scale` (per s).
     """
     torque = IdealTorque() if torque is None else torque
     span = prob.rom[:, 1] - prob.rom[:, 0]
     rate = span / (0.5 * (prob.horizon[0] + prob.horizon[1]))
     tau = np.where(prob.tau_max > 0, prob.tau_max, 1.0)
     nq = len(tau)
+    na = torque.n_states(nq)
     return {"T": np.array([prob.horizon[1]]), "u": np.asarray(torque.control_scale(prob), float),
-            "x": np.concatenate([np.ones(nq), rate]), "r": np.concatenate([rate, tau]),
+            "x": np.concatenate([np.ones(nq), rate, np.ones(na)]),
+            "r": np.concatenate([rate, tau, np.asarray(torque.state_rate_scale(prob), float)]),
             "f": np.array([10.0])}
 
 
@@ -217,10 +223,11 @@ class SpatialPitch:
         sc = scheme("radau", self.degree)
         sym = spatial_symbolic(self.structure)
         nq, n, d = sym.nq, len(self.structure), sc.degree
-        nu, ntp = torque.n_controls(nq), torque.n_params(nq)
-        self.nq, self.nu, self.tau_nodes = nq, nu, sc.tau
+        nu, ntp, na = torque.n_controls(nq), torque.n_params(nq), torque.n_states(nq)
+        nx = 2 * nq + na  # a node's state: (q, q') and the torque model's actuator states
+        self.nq, self.nu, self.na, self.nx, self.tau_nodes = nq, nu, na, nx, sc.tau
         K = self.N * d + 1
-        self.n_w = 1 + nu * self.N + 2 * nq * K
+        self.n_w = 1 + nu * self.N + nx * K
         want = compilation_enabled() if compiled is None else bool(compiled)
         fn = interval_functions(self.structure, d, torque, compiled=want)
         self.compiled = fn["compiled"]
@@ -229,13 +236,13 @@ class SpatialPitch:
         if not (np.isfinite(smoothing) and smoothing >= 0):
             raise FieldError("smoothing", f"smoothing must be >= 0, got {smoothing!r}")
         self.smoothing = float(smoothing)
-        o = np.cumsum([0, 3, 1, nu, 2 * nq, 2 * nq, 1, ntp, 1])
+        o = np.cumsum([0, 3, 1, nu, nx, nx, 1, ntp, 1])
         self._P_slices = dict(zip(("e", "sT", "su", "sx", "sr", "sf", "ptau", "rho"),
                                   (slice(o[i], o[i + 1]) for i in range(8))))
         w, P = ca.MX.sym("w", self.n_w), ca.MX.sym("P", int(o[-1]))
         e, sT, su, sx, sr, sf, ptau, rho = (P[s] for s in self._P_slices.values())
         pT = ca.vertcat(ca.DM(self._p), float(self.N), sx, su, sT, sr, ptau)
-        IDX = interval_indices(self.N, nq, nu, d)
+        IDX = interval_indices(self.N, nq, nu, d, nx)
         n_g = fn["nr"] * self.N
         # the state polynomials bounded between the nodes too (linear rows, scale-free)
         if interior not in (None, "midpoints", "bernstein"):
@@ -243,7 +250,7 @@ class SpatialPitch:
         self.interior = interior
         rows = {None: np.zeros((0, d + 1)), "midpoints": lagrange_basis(sc.tau, interior_points(sc.tau)),
                 "bernstein": bernstein_rows(sc.tau) if d > 1 else np.zeros((0, d + 1))}[interior]
-        A = interior_rows(self.N, nq, nu, d, rows)
+        A = interior_rows(self.N, nq, nu, d, rows, nx)
         self.n_interior, self._interior_rows = A.shape[0], A
         lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", n_g + self.n_interior)
         g, g_j, J, Hc = assemble(fn, IDX, self.n_w, w, pT, lam_g[:n_g])
@@ -256,6 +263,7 @@ class SpatialPitch:
         sel = np.zeros(n)
         sel[ball.segment] = 1.0
         xe, es, sxs, sfs = (ca.SX.sym(nm, k) for nm, k in (("xe", 2 * nq), ("e", 3), ("sx", 2 * nq), ("sf", 1)))
+        e0 = self.n_w - nx  # the end node's (q, q'), then its actuator states
         xs = xe * sxs
         _, v = sym.point_kinematics(xs[:nq], xs[nq:], ca.DM(self._p), sel, ball.position)
         fo = -ca.dot(es, v) / sfs
@@ -263,10 +271,10 @@ class SpatialPitch:
         obj = ca.Function("pitch_objective", [xe, es, sxs, sfs], [fo, ca.gradient(fo, xe)])
         obj_h = ca.Function("pitch_objective_hess", [xe, es, sxs, sfs, lo],
                             [ca.triu(ca.hessian(lo * fo, xe)[0])])
-        f, grad_e = obj(w[-2 * nq:], e, sx, sf)
-        H_e = obj_h(w[-2 * nq:], e, sx, sf, lam_f)
-        grad = ca.densify(ca.vertcat(ca.MX(self.n_w - 2 * nq, 1), grad_e))  # IPOPT reads a dense gradient
-        H = Hc + ca.diagcat(ca.MX(self.n_w - 2 * nq, self.n_w - 2 * nq), H_e)
+        f, grad_e = obj(w[e0:e0 + 2 * nq], e, sx[:2 * nq], sf)
+        H_e = obj_h(w[e0:e0 + 2 * nq], e, sx[:2 * nq], sf, lam_f)
+        grad = ca.densify(ca.vertcat(ca.MX(e0, 1), grad_e, ca.MX(na, 1)))  # IPOPT reads a dense gradient
+        H = Hc + ca.diagcat(ca.MX(e0, e0), H_e, ca.MX(na, na))
         # control smoothing: rho * sum of the squared jumps of the scaled controls between intervals
         # (built only when asked for: its Hessian entries change the sparsity IPOPT factorises)
         if self.smoothing > 0:
@@ -290,7 +298,7 @@ class SpatialPitch:
         self.build_time = time.perf_counter() - t0
 
     def _ball(self, w):
-        return self._ball_end(np.asarray(w, float).ravel()[-2 * self.nq:])
+        return self._ball_end(np.asarray(w, float).ravel()[self.n_w - self.nx:self.n_w - self.na])
 
     def scales(self, prob: PitchProblem) -> dict:
         """The NLP's scales for ``prob`` (:func:`problem_scales`, or ones when built with
@@ -317,18 +325,23 @@ class SpatialPitch:
 
     # -- vectors ---------------------------------------------------------------------
     def _unpack(self, w):
+        """``(T, U (N, nu), X (K, 2 nq), A (K, na))`` of the variables ``w``."""
         nu, N, K = self.nu, self.N, self.N * self.degree + 1
         T = float(w[0])
         U = np.asarray(w[1:1 + nu * N]).reshape(N, nu)
-        X = np.asarray(w[1 + nu * N:]).reshape(K, 2 * self.nq)
-        return T, U, X
+        Xa = np.asarray(w[1 + nu * N:]).reshape(K, self.nx)
+        return T, U, Xa[:, :2 * self.nq], Xa[:, 2 * self.nq:]
 
-    def _interval_torques(self, U, X, prob) -> np.ndarray:
+    def _interval_torques(self, U, X, prob, A=None) -> np.ndarray:
         """The torques of each interval (N, nq), N m: the controls for ideal torques, else the
-        torque model at each interval's start node."""
+        torque model at each interval's start node (with its actuator states ``A`` there)."""
         if isinstance(self.torque, IdealTorque):
             return np.array(U)
         nq, x0 = self.nq, X[::self.degree][:-1]
+        if self.na:
+            f = self.torque.state_function(nq).map(self.N)
+            a0 = np.asarray(A)[::self.degree][:-1]
+            return np.asarray(f(U.T, a0.T, x0[:, :nq].T, x0[:, nq:].T, self.torque.params(prob))[0]).T
         f = self.torque.function(nq).map(self.N)
         return np.asarray(f(U.T, x0[:, :nq].T, x0[:, nq:].T, self.torque.params(prob))).T
 
@@ -340,12 +353,13 @@ class SpatialPitch:
     def bounds(self, prob: PitchProblem) -> tuple[np.ndarray, np.ndarray]:
         """``(lbx, ubx)`` of the NLP's variables for ``prob``."""
         nq, N, K = self.nq, self.N, self.N * self.degree + 1
-        lo_x = np.tile(np.concatenate([prob.rom[:, 0], -prob.rate_limit * np.ones(nq)]), (K, 1))
-        hi_x = np.tile(np.concatenate([prob.rom[:, 1], prob.rate_limit * np.ones(nq)]), (K, 1))
+        lo_a, hi_a = self.torque.state_bounds(prob)
+        lo_x = np.tile(np.concatenate([prob.rom[:, 0], -prob.rate_limit * np.ones(nq), lo_a]), (K, 1))
+        hi_x = np.tile(np.concatenate([prob.rom[:, 1], prob.rate_limit * np.ones(nq), hi_a]), (K, 1))
         if self.interior == "bernstein":  # implied by the coefficients' bounds: not repeated
             inner = np.arange(K) % self.degree != 0
             lo_x[inner], hi_x[inner] = -np.inf, np.inf
-        lo_x[0] = hi_x[0] = np.concatenate([prob.start, np.zeros(nq)])
+        lo_x[0] = hi_x[0] = np.concatenate([prob.start, np.zeros(nq), self.torque.state_start(prob)])
         lo_u, hi_u = self.torque.control_bounds(prob)
         lbx = np.concatenate([[prob.horizon[0]], np.tile(lo_u, N), lo_x.ravel()])
         ubx = np.concatenate([[prob.horizon[1]], np.tile(hi_u, N), hi_x.ravel()])
@@ -357,9 +371,10 @@ class SpatialPitch:
         the interior points of every interval (unbounded with ``interior=False``)."""
         nq = self.nq
         sx = self.scales(prob)["x"]
-        lo = np.concatenate([prob.rom[:, 0], -prob.rate_limit * np.ones(nq)]) / sx
-        hi = np.concatenate([prob.rom[:, 1], prob.rate_limit * np.ones(nq)]) / sx
-        reps = self.n_interior // (2 * nq)
+        lo_a, hi_a = self.torque.state_bounds(prob)
+        lo = np.concatenate([prob.rom[:, 0], -prob.rate_limit * np.ones(nq), lo_a]) / sx
+        hi = np.concatenate([prob.rom[:, 1], prob.rate_limit * np.ones(nq), hi_a]) / sx
+        reps = self.n_interior // self.nx
         if not interior:
             lo, hi = np.full_like(lo, -np.inf), np.full_like(hi, np.inf)
         return (np.concatenate([np.zeros(self.n_g), np.tile(lo, reps)]),
@@ -369,23 +384,30 @@ class SpatialPitch:
         """A dynamically feasible guess (:func:`ocp.spatial.pitch_guess.tracked_guess`): a
         proximal-to-distal motion from the start to the problem's ``release_guess``
         posture, tracked under the torque bounds and simulated by CVODES, released at the
-        horizon's midpoint; its controls those of the torque model for its torques."""
+        horizon's midpoint; its controls those of the torque model for its torques (with actuator
+        states: :func:`ocp.spatial.pitch_guess.state_guess`, the states driven towards those
+        controls)."""
         T = 0.5 * (prob.horizon[0] + prob.horizon[1])
         tau, X = planned_guess(prob, self.N, self.tau_nodes, T)
         starts = X[::self.degree][:-1]
         U = np.array([self.torque.controls_for(prob, t, x[:self.nq], x[self.nq:]) for t, x in zip(tau, starts)])
+        if self.na:
+            U, A = state_guess(self.torque, prob, U, self.node_times(T), self.degree)
+            X = np.hstack([X, A])
         return np.concatenate([[T], U.ravel(), X.ravel()])
 
     def linear_guess(self, prob: PitchProblem) -> np.ndarray:
         """Linear in time from the start to the problem's ``release_guess`` posture, at the
         horizon's midpoint, with the matching constant rates (zero at the start node) and
-        zero controls (the default guess before the tracked one; not dynamically feasible)."""
+        zero controls and actuator states at their start values (the default guess before the
+        tracked one; not dynamically feasible)."""
         T = 0.5 * (prob.horizon[0] + prob.horizon[1])
         s = self.node_times(T) / T
         q = prob.start + s[:, None] * (prob.release_guess - prob.start)
         qd = np.tile((prob.release_guess - prob.start) / T, (len(s), 1))
         qd[0] = 0.0
-        return np.concatenate([[T], np.zeros(self.nu * self.N), np.hstack([q, qd]).ravel()])
+        A = np.tile(self.torque.state_start(prob), (len(s), 1))
+        return np.concatenate([[T], np.zeros(self.nu * self.N), np.hstack([q, qd, A]).ravel()])
 
     # -- solving ---------------------------------------------------------------------
     def _check_problem(self, prob) -> None:
@@ -426,11 +448,11 @@ class SpatialPitch:
         elapsed = time.perf_counter() - t0
         st = self.solver.stats()
         w = np.asarray(sol["x"]).ravel() * S
-        T, U, X = self._unpack(w)
+        T, U, X, A = self._unpack(w)
         v = np.asarray(self._ball(w)).ravel()
         result = PitchResult(bool(st["success"]), str(st["return_status"]), int(st["iter_count"]), elapsed,
-                             T, self._interval_torques(U, X, prob), self.node_times(T), X,
-                             float(prob.direction @ v), v, w, u=U)
+                             T, self._interval_torques(U, X, prob, A), self.node_times(T), X,
+                             float(prob.direction @ v), v, w, u=U, a=A if self.na else None)
         if verify:
             result = PitchResult(**{**result.__dict__, "check": self.verify(prob, result, per_interval)})
         return result
@@ -449,7 +471,8 @@ class SpatialPitch:
             traj = simulate_spatial(prob.chain, breaks, result.tau, prob.start, per_interval=per_interval)
         else:  # the controls piecewise constant, tau(u, q, q') inside the ODE: the system the NLP collocates
             traj = simulate_torque_model(prob.chain, breaks, result.u, prob.start, self.torque,
-                                         self.torque.params(prob), per_interval=per_interval)
+                                         self.torque.params(prob), per_interval=per_interval,
+                                         a0=self.torque.state_start(prob))
         v = float(prob.direction @ traj.point_velocity("ball")[-1])
         rel = abs(v - result.release_velocity) / max(abs(result.release_velocity), 1e-12)
         rom = float(max(np.max(prob.rom[:, 0] - traj.q), np.max(traj.q - prob.rom[:, 1]), 0.0))

@@ -25,7 +25,7 @@ import numpy as np
 
 from ocp.spatial.rnea import rnea
 
-__all__ = ["planned_guess", "tracked_guess", "LEAD", "KP", "KD"]
+__all__ = ["planned_guess", "tracked_guess", "state_guess", "LEAD", "KP", "KD"]
 
 #: Fraction of the release time by which the first rotation's motion leads the last's.
 LEAD = 0.5
@@ -127,3 +127,63 @@ def tracked_guess(prob, N: int, tau_nodes, T: float) -> tuple[np.ndarray, np.nda
         nodes.extend(out)
         x = out[-1]
     return np.array(taus), np.array(nodes)
+
+
+def state_guess(torque, prob, targets, t_nodes, degree: int,
+                substeps: int = 8) -> tuple[np.ndarray, np.ndarray]:
+    """Controls and actuator states of a guess for a torque model with actuator states.
+
+    On interval ``k`` the controls are ``torque.state_controls_for(prob, targets[k], a_k)``
+    (for activation dynamics the drive that gives the rate of the excitation ``targets[k]``
+    at the interval's start activation ``a_k``), held constant; the states start at
+    ``torque.state_start(prob)`` and are integrated under them by classical Runge-Kutta
+    (``substeps`` steps between consecutive nodes: the activation time constants, >= 10 ms,
+    are many steps of the ~0.3 ms step at ``N = 40``), so the guess satisfies the actuator
+    dynamics up to the collocation error.
+
+    Parameters
+    ----------
+    torque : TorqueModel
+        With ``n_states > 0``.
+    prob : PitchProblem
+    targets : array_like (N, nu)
+        The stateless controls the states are driven towards (e.g. activations).
+    t_nodes : array_like (N d + 1,), s
+        The node times.
+    degree : int
+        Radau degree ``d``.
+    substeps : int
+        Runge-Kutta steps between consecutive nodes (>= 1).
+
+    Returns
+    -------
+    U : ndarray (N, nu)
+        The controls per interval.
+    A : ndarray (N d + 1, na)
+        The actuator states at the nodes.
+    """
+    nq = prob.chain.nq
+    nu, na = torque.n_controls(nq), torque.n_states(nq)
+    u, a = ca.SX.sym("u", nu), ca.SX.sym("a", na)
+    par = ca.SX.sym("p", torque.n_params(nq))
+    rate = ca.Function("state_rate", [u, a, par], [torque.state_rate(u, a, par)])
+    params = torque.params(prob)
+    targets, t_nodes = np.asarray(targets, float), np.asarray(t_nodes, float)
+    x = np.asarray(torque.state_start(prob), float)
+    U, A = [], [x]
+    for k in range(targets.shape[0]):
+        v = np.asarray(torque.state_controls_for(prob, targets[k], x), float)
+        U.append(v)
+        for r in range(degree):
+            i = k * degree + r
+            dt = (t_nodes[i + 1] - t_nodes[i]) / substeps
+            for _ in range(substeps):
+                def f(y, v=v):
+                    return np.asarray(rate(v, y, params)).ravel()
+                k1 = f(x)
+                k2 = f(x + 0.5 * dt * k1)
+                k3 = f(x + 0.5 * dt * k2)
+                k4 = f(x + dt * k3)
+                x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            A.append(x)
+    return np.array(U), np.array(A)

@@ -14,8 +14,9 @@ variable scales (release time, controls, angles, rates) and IPOPT sees ``w~``; e
 residual row is divided by its scale (kinematic rows by the rate scale, rad/s; dynamic
 rows by the torque scale, N m). Interval ``k``'s variables ``z~ = (x~_kd .. x~_kd+d,
 u~_k, T~)`` (the node states of the interval, columns ``tau_0..tau_d``, its controls, the
-release time); its parameters ``pT = (chain params, N, s_x (2 nq), s_u (nu), s_T, s_r
-(2 nq), torque params)``.
+release time); its parameters ``pT = (chain params, N, s_x (nx), s_u (nu), s_T, s_r
+(nx), torque params)``. A node's state is ``(q, q')`` (``nx = 2 nq``) or, for a torque model
+with ``na`` actuator states, ``(q, q', a)`` (``nx = 2 nq + na``).
 """
 
 from __future__ import annotations
@@ -46,28 +47,36 @@ CFLAGS = ("-O0", "-fPIC", "-shared", "-ffp-contract=off", "-fno-fast-math")
 
 
 def _local(structure, degree, torque):
-    """One interval's scaled residuals ``r~(z~, pT)`` (2 nq d,): root-major, per root the
-    kinematic rows then the dynamic ones."""
+    """One interval's scaled residuals ``r~(z~, pT)`` ((2 nq + na) d,): root-major, per root the
+    kinematic rows, the dynamic ones, then (when the torque model has ``na`` actuator states)
+    the actuator-state rows ``(a' - state_rate(u, a)) / s_r``."""
     inverse = rnea(tuple(structure))
     sc = scheme("radau", int(degree))
     nq, d = inverse.size1_in(0), sc.degree
     nu, ntp, npar = torque.n_controls(nq), torque.n_params(nq), inverse.size1_in(3)
-    tau_fn = torque.function(nq)
-    nz = 2 * nq * (d + 1) + nu + 1
+    na = torque.n_states(nq)
+    nx = 2 * nq + na
+    tau_fn = torque.function(nq) if na == 0 else torque.state_function(nq)
+    nz = nx * (d + 1) + nu + 1
     z = ca.SX.sym("z", nz)
-    pT = ca.SX.sym("pT", npar + 1 + 2 * nq + nu + 1 + 2 * nq + ntp)
-    o = np.cumsum([0, npar, 1, 2 * nq, nu, 1, 2 * nq, ntp])
+    pT = ca.SX.sym("pT", npar + 1 + nx + nu + 1 + nx + ntp)
+    o = np.cumsum([0, npar, 1, nx, nu, 1, nx, ntp])
     p, n_int, sx, su, sT, sr, ptau = (pT[o[i]:o[i + 1]] for i in range(7))
-    X = ca.reshape(z[:2 * nq * (d + 1)], 2 * nq, d + 1) * ca.repmat(sx, 1, d + 1)
-    u = z[2 * nq * (d + 1):2 * nq * (d + 1) + nu] * su
+    X = ca.reshape(z[:nx * (d + 1)], nx, d + 1) * ca.repmat(sx, 1, d + 1)
+    u = z[nx * (d + 1):nx * (d + 1) + nu] * su
     h = z[-1] * sT / n_int
     Xdot = (X @ ca.DM(sc.C)) / h
     res = []
     for j in range(d):
-        q, qd = X[:nq, j + 1], X[nq:, j + 1]
-        tau = tau_fn(u, q, qd, ptau)
+        q, qd = X[:nq, j + 1], X[nq:2 * nq, j + 1]
+        if na == 0:
+            tau = tau_fn(u, q, qd, ptau)
+        else:
+            tau, a_dot = tau_fn(u, X[2 * nq:, j + 1], q, qd, ptau)
         res.append((Xdot[:nq, j] - qd) / sr[:nq])
-        res.append((inverse(q, qd, Xdot[nq:, j], p) - tau) / sr[nq:])
+        res.append((inverse(q, qd, Xdot[nq:2 * nq, j], p) - tau) / sr[nq:2 * nq])
+        if na:
+            res.append((Xdot[2 * nq:, j] - a_dot) / sr[2 * nq:])
     return z, pT, ca.vertcat(*res)
 
 
@@ -179,17 +188,18 @@ def _global_order(structure, degree, torque) -> np.ndarray:
     """A rank of each local variable in the NLP's order (``T`` first, then the controls,
     then the node states): the Hessian keeps the entries whose row ranks <= column."""
     nq = sum(structure)
-    nx = 2 * nq * (int(degree) + 1)
+    nx = (2 * nq + torque.n_states(nq)) * (int(degree) + 1)
     nu = torque.n_controls(nq)
     return np.concatenate([2 + nu + np.arange(nx), 1 + np.arange(nu), [0]])
 
 
-def interval_indices(N: int, nq: int, nu: int, degree: int) -> np.ndarray:
+def interval_indices(N: int, nq: int, nu: int, degree: int, nx: int | None = None) -> np.ndarray:
     """Indices into ``w`` of each interval's ``z``, shape (nz, N): node states
-    ``kd..kd+d`` (column-major, ``2 nq`` each), the controls, ``T`` (index 0)."""
+    ``kd..kd+d`` (column-major, ``nx`` each; default ``2 nq``), the controls, ``T`` (index 0)."""
+    nx = 2 * nq if nx is None else int(nx)
     k = np.arange(N)
     x0 = 1 + nu * N
-    rows = [x0 + (k[None, :] * degree + r) * 2 * nq + np.arange(2 * nq)[:, None]
+    rows = [x0 + (k[None, :] * degree + r) * nx + np.arange(nx)[:, None]
             for r in range(degree + 1)]
     rows.append(1 + k[None, :] * nu + np.arange(nu)[:, None])
     rows.append(np.zeros((1, N), dtype=int))
@@ -256,16 +266,16 @@ def bernstein_rows(nodes) -> np.ndarray:
     return np.linalg.inv(B)[1:d]
 
 
-def interior_rows(N: int, nq: int, nu: int, degree: int, L) -> ca.DM:
+def interior_rows(N: int, nq: int, nu: int, degree: int, L, nx: int | None = None) -> ca.DM:
     """The linear map from the NLP's variables ``w`` (n_w,) to ``L @ x`` of every interval's
     node values ``x`` ((d + 1), per state): e.g. ``L = lagrange_basis(nodes, points)``, the
     state polynomials at ``points``, or :func:`bernstein_rows`. Rows interval-major, per row
-    of ``L`` the ``2 nq`` states. Scale-free: applied to the scaled ``w~`` it gives the
-    scaled quantities (each row involves one state's nodes only), so its bounds are the
-    state bounds divided by the state scales."""
+    of ``L`` the ``nx`` states (default ``2 nq``). Scale-free: applied to the scaled ``w~`` it
+    gives the scaled quantities (each row involves one state's nodes only), so its bounds are
+    the state bounds divided by the state scales."""
     L = np.atleast_2d(np.asarray(L, float))
     points = L
-    nx, x0 = 2 * nq, 1 + nu * N
+    nx, x0 = (2 * nq if nx is None else int(nx)), 1 + nu * N
     rows, cols, vals = [], [], []
     for k in range(N):
         for m in range(len(points)):

@@ -9,8 +9,11 @@ ODE at the current state,
     q'' = M(q)^-1 (tau(u_k, q, q', params) - c(q, q') - G(q)),   t in [breaks[k], breaks[k+1]),
 
 which is the system the pitch NLP collocates (its residuals evaluate ``tau`` at every
-collocation root). One CVODES integrator per (structure, torque model, grid, tolerance), in
-normalised time with the interval's duration a parameter, as in
+collocation root). A model with actuator states ``a`` (e.g. activations,
+:meth:`~ocp.spatial.torque.TorqueModel.n_states`) has them integrated too,
+``a' = state_rate(u_k, a, params)`` and ``tau = actuator_torque(u_k, a, q, q', params)``
+(:func:`simulate_torque_states` returns them). One CVODES integrator per (structure,
+torque model, grid, tolerance), in normalised time with the interval's duration a parameter, as in
 :mod:`ocp.spatial.simulate` (the same method and options).
 """
 
@@ -27,7 +30,7 @@ from ocp.model.spatial_dynamics import spatial_symbolic
 from ocp.spatial.simulate import CVODES_OPTIONS, DEFAULT_TOL, SpatialTrajectory
 from ocp.spatial.torque import TorqueModel
 
-__all__ = ["simulate_torque_model"]
+__all__ = ["simulate_torque_model", "simulate_torque_states"]
 
 _MODELS: dict = {}
 
@@ -39,19 +42,25 @@ def _integrator(structure: tuple, key: str, per_interval: int, tol: float) -> ca
     sym = spatial_symbolic(structure)
     nq = sym.nq
     nu, ntp, n_par = torque.n_controls(nq), torque.n_params(nq), sym.forward.size1_in(3)
+    na = torque.n_states(nq)
     X = ca.SX if sym.forward.is_a("SXFunction") else ca.MX
-    x = X.sym("x", 2 * nq)
+    x = X.sym("x", 2 * nq + na)
     p = X.sym("p", nu + 1 + n_par + ntp)
     u, h, par, tp = p[:nu], p[nu], p[nu + 1:nu + 1 + n_par], p[nu + 1 + n_par:]
-    tau = torque.function(nq)(u, x[:nq], x[nq:], tp)
-    ode = h * ca.vertcat(x[nq:], sym.forward(x[:nq], x[nq:], tau, par))
+    q, qd = x[:nq], x[nq:2 * nq]
+    if na:
+        tau, a_dot = torque.state_function(nq)(u, x[2 * nq:], q, qd, tp)
+        ode = h * ca.vertcat(qd, sym.forward(q, qd, tau, par), a_dot)
+    else:
+        tau = torque.function(nq)(u, q, qd, tp)
+        ode = h * ca.vertcat(qd, sym.forward(q, qd, tau, par))
     grid = np.linspace(0.0, 1.0, per_interval + 1)[1:]
     return ca.integrator(f"spatial_interval_{key}", "cvodes", {"x": x, "p": p, "ode": ode}, 0.0, grid,
                          {"reltol": tol, "abstol": tol, **CVODES_OPTIONS})
 
 
 def simulate_torque_model(chain: SpatialChain, breaks, u, q0, torque: TorqueModel, params, qd0=None, *,
-                          per_interval: int = 10, tol: float = DEFAULT_TOL) -> SpatialTrajectory:
+                          per_interval: int = 10, tol: float = DEFAULT_TOL, a0=None) -> SpatialTrajectory:
     """Simulate ``chain`` from ``(q0, qd0)`` under piecewise-constant controls of ``torque``.
 
     Parameters
@@ -73,6 +82,9 @@ def simulate_torque_model(chain: SpatialChain, breaks, u, q0, torque: TorqueMode
         Output points per interval (>= 1).
     tol : float
         CVODES reltol = abstol (> 0).
+    a0 : array_like (torque.n_states(nq),), optional
+        The actuator states at the start (e.g. activations, in their units); default 0 (for a
+        stateless model: None or empty).
 
     Returns
     -------
@@ -87,6 +99,14 @@ def simulate_torque_model(chain: SpatialChain, breaks, u, q0, torque: TorqueMode
     RuntimeError
         If CVODES fails.
     """
+    return simulate_torque_states(chain, breaks, u, q0, torque, params, qd0, per_interval=per_interval, tol=tol,
+                                  a0=a0)[0]
+
+
+def simulate_torque_states(chain: SpatialChain, breaks, u, q0, torque: TorqueModel, params, qd0=None, *,
+                           per_interval: int = 10, tol: float = DEFAULT_TOL, a0=None):
+    """:func:`simulate_torque_model` and the actuator states: returns ``(trajectory, A)`` with
+    ``A`` (n_points, na) the states at the trajectory's times (na = 0 columns when none)."""
     if not isinstance(chain, SpatialChain):
         raise FieldError("chain", f"chain must be a SpatialChain, got {type(chain).__name__}")
     if not isinstance(torque, TorqueModel):
@@ -105,10 +125,15 @@ def simulate_torque_model(chain: SpatialChain, breaks, u, q0, torque: TorqueMode
     if tp.shape != (ntp,) or not np.all(np.isfinite(tp)):
         raise FieldError("params", f"params must be {ntp} finite numbers (the torque model's parameters), "
                          f"got shape {tp.shape}")
+    na = torque.n_states(nq)
     x0 = []
-    for name, v in (("q0", q0), ("qd0", np.zeros(nq) if qd0 is None else qd0)):
-        a = np.asarray(v, dtype=float)
-        if a.shape != (nq,) or not np.all(np.isfinite(a)):
+    for name, v, n in (("q0", q0, nq), ("qd0", np.zeros(nq) if qd0 is None else qd0, nq),
+                       ("a0", np.zeros(na) if a0 is None else a0, na)):
+        a = np.asarray(v, dtype=float).reshape(-1) if name == "a0" else np.asarray(v, dtype=float)
+        if name == "a0" and (a.shape != (n,) or not np.all(np.isfinite(a))):
+            raise FieldError("a0", f"a0 must be {n} finite numbers (the torque model's actuator states), "
+                             f"got shape {a.shape}")
+        if a.shape != (n,) or not np.all(np.isfinite(a)):
             raise FieldError(name, f"{name} must be {nq} finite numbers (one per coordinate "
                              f"{list(chain.coordinate_names)}), got shape {a.shape}")
         x0.append(a)
@@ -135,6 +160,9 @@ def simulate_torque_model(chain: SpatialChain, breaks, u, q0, torque: TorqueMode
         us.append(nxt)
         x = out[-1]
     X, Uo = np.vstack(xs), np.vstack(us)
-    f = torque.function(nq).map(X.shape[0])
-    tau = np.asarray(f(Uo.T, X[:, :nq].T, X[:, nq:].T, tp)).T
-    return SpatialTrajectory(np.concatenate(ts), X[:, :nq], X[:, nq:], tau, chain)
+    q, qd, A = X[:, :nq], X[:, nq:2 * nq], X[:, 2 * nq:]
+    if na:
+        tau = np.asarray(torque.state_function(nq).map(X.shape[0])(Uo.T, A.T, q.T, qd.T, tp)[0]).T
+    else:
+        tau = np.asarray(torque.function(nq).map(X.shape[0])(Uo.T, q.T, qd.T, tp)).T
+    return SpatialTrajectory(np.concatenate(ts), q, qd, tau, chain), A

@@ -14,6 +14,12 @@ equation ``ID(q, q', q'') - tau = 0``. A torque model supplies
 controls in units of ``tau_max``, no parameters. Muscle-like generators (torque-velocity,
 activation) fit the same hook: their controls are activations in [0, 1] or [-1, 1] and
 their ``tau`` depends on ``q'`` through ``params`` (peak torques, speeds).
+
+Actuator states. A model may declare ``n_states(nq) > 0`` states ``a`` of its own (e.g.
+activations with first-order dynamics): the NLP then appends them to every node's state
+``(q, q', a)`` and collocates ``a' = state_rate(u, a, params)`` beside the mechanics, with
+the torque ``actuator_torque(u, a, q, q', params)``; the re-simulation integrates them too.
+A stateless model (the default, ``n_states = 0``) builds exactly the NLP it built before.
 """
 
 from __future__ import annotations
@@ -64,6 +70,45 @@ class TorqueModel:
     def controls_for(self, prob, tau, q, qd) -> np.ndarray:
         """Controls that give (about) the torques ``tau`` (N m) at ``(q, qd)``: a guess."""
         raise NotImplementedError
+
+    # -- actuator states (none unless a model declares them) ---------------------------
+    def n_states(self, nq: int) -> int:
+        """Actuator states per node for ``nq`` rotations (default 0: none)."""
+        return 0
+
+    def actuator_torque(self, u, a, q, qd, params):
+        """The joint torques, N m (nq,), with the actuator states ``a`` (n_states,); default
+        (stateless): :meth:`torque` of the controls."""
+        return self.torque(u, q, qd, params)
+
+    def state_rate(self, u, a, params):
+        """``a'`` (n_states,), the actuator states' rates (units of ``a`` per s); default none."""
+        return ca.SX(0, 1)
+
+    def state_bounds(self, prob) -> tuple[np.ndarray, np.ndarray]:
+        """``(lo, hi)`` of the actuator states (n_states,) for ``prob``."""
+        return np.zeros(0), np.zeros(0)
+
+    def state_start(self, prob) -> np.ndarray:
+        """The actuator states at the start (n_states,)."""
+        return np.zeros(0)
+
+    def state_rate_scale(self, prob) -> np.ndarray:
+        """A typical magnitude of each ``a'`` (> 0, per s): the scale of its residual rows."""
+        return np.zeros(0)
+
+    def state_controls_for(self, prob, target, a) -> np.ndarray:
+        """Controls that drive the actuator states ``a`` towards the stateless controls
+        ``target`` (a guess; e.g. the drive of the excitation ``target``)."""
+        raise NotImplementedError
+
+    def state_function(self, nq: int) -> ca.Function:
+        """``(u, a, q, qd, params) -> (tau, a')`` as one CasADi function (SX)."""
+        u, q, qd = ca.SX.sym("u", self.n_controls(nq)), ca.SX.sym("q", nq), ca.SX.sym("qd", nq)
+        a, par = ca.SX.sym("a", self.n_states(nq)), ca.SX.sym("params", self.n_params(nq))
+        return ca.Function(f"torque_states_{self.key}", [u, a, q, qd, par],
+                           [self.actuator_torque(u, a, q, qd, par), self.state_rate(u, a, par)],
+                           ["u", "a", "q", "qd", "params"], ["tau", "a_dot"])
 
     def function(self, nq: int) -> ca.Function:
         """``(u, q, qd, params) -> tau`` as one CasADi function (SX)."""
