@@ -9,7 +9,11 @@ within 1 %, the ranges of motion and the rate guard on the dense grid):
 * torque-driven: :class:`~ocp.spatial.torque.IdealTorque`, ``|tau_i| <= tau_max_i``;
 * muscle-driven: :class:`~ocp.spatial.muscle_torque.MuscleTorque`, two Hill-type generators
   per rotation driven by activations in [0, 1] (torque-velocity, torque-angle; no activation
-  dynamics), re-simulated with the torque evaluated inside the ODE.
+  dynamics), re-simulated with the torque evaluated inside the ODE;
+* muscle-driven with activation dynamics: ``MuscleTorque(activation="drive_smoothed")``, the
+  activations node states (the drive form of the smoothed first-order dynamics, the strength
+  table's time constants), the drives in [0, 1] the controls; the re-simulation integrates the
+  activations too.
 
 Prints, per model, the build time, the default guess's time, the solve's wall and CPU time
 (IPOPT from that guess), the iterations, the collocated and re-simulated release velocities
@@ -46,7 +50,10 @@ N = int(sys.argv[1]) if len(sys.argv) > 1 else 40
 
 prob = PitchProblem()
 walls = {}
-for name, model in (("torque", IdealTorque()), ("muscle", MuscleTorque())):
+LABELS = {"torque": "torque-driven pitch", "muscle": "muscle-driven pitch",
+          "activation": "muscle-driven pitch with activation dynamics"}
+for name, model in (("torque", IdealTorque()), ("muscle", MuscleTorque()),
+                    ("activation", MuscleTorque(activation="drive_smoothed"))):
     t0 = time.perf_counter()
     pitch = SpatialPitch(prob.chain, N=N, torque=model)
     build = time.perf_counter() - t0
@@ -62,7 +69,7 @@ for name, model in (("torque", IdealTorque()), ("muscle", MuscleTorque())):
     ok, why = pitch_status(r)
     walls[name] = wall
     c = r.check
-    print(f"{name}-driven pitch (N = {N}, {pitch.nu} controls per interval, {pitch.n_w} variables, "
+    print(f"{LABELS[name]} (N = {N}, {pitch.nu} controls per interval, {pitch.n_w} variables, "
           f"{'compiled' if pitch.compiled else 'interpreted'}): build {build:.2f} s, "
           f"default guess {guess:.2f} s, solve {wall:.2f} s wall / {cpu:.2f} s CPU, {r.iterations} iterations, "
           f"{r.status}")
@@ -88,4 +95,5 @@ print(f"planar 3-segment arm, activations as controls (N = 50): build {pbuild:.2
       f"hand speed {rp.speed_final:.3f} m/s")
 print(f"ratio muscle pitch / planar muscle arm = {walls['muscle'] / pwall:.1f}")
 print(f"muscle-driven solve target < {TARGET:g} s: {'met' if walls['muscle'] < TARGET else 'not met'}")
+print(f"ratio activation/muscle = {walls['activation'] / walls['muscle']:.2f}")
 print(f"ratio muscle/torque = {walls['muscle'] / walls['torque']:.2f}")

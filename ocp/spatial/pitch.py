@@ -7,7 +7,10 @@ torques, N m, ``tau = u``) and the node states ``X`` (``(q, q')``, 2 nq x (N d +
 degree ``d``; consecutive intervals share their end node). Constraints: the implicit
 collocation equations ``ID(q, q', q'') - tau(u, q, q', params) = 0`` at every Radau root
 (:mod:`ocp.spatial.pitch_nlp`: one interval differentiated and compiled, mapped over
-the mesh), with ``h = T / N``. IPOPT sees the variables and equations divided by the
+the mesh), with ``h = T / N``; a torque model with actuator states (e.g. activations,
+:meth:`~ocp.spatial.torque.TorqueModel.n_states`) adds them to every node's state,
+``(q, q', a)``, with their rows ``a' = state_rate(u, a)`` and bounds and start values of their
+own (none otherwise: the stateless NLP is unchanged). IPOPT sees the variables and equations divided by the
 problem's physical scales (:func:`problem_scales`). Bounds (solve-time arguments, so
 one built NLP serves every bound): the torque model's control bounds (ideal:
 ``|u_i| <= tau_max_i``), ranges of motion on ``q`` at every node, the rate guard on ``q'``,
@@ -459,8 +462,8 @@ class SpatialPitch:
 
     def verify(self, prob: PitchProblem, result: PitchResult, per_interval: int = 20) -> PitchCheck:
         """Re-simulate ``result``'s torques by CVODES from the start at rest (for a non-ideal
-        torque model its controls, the torque evaluated inside the ODE:
-        :func:`ocp.spatial.simulate_torque.simulate_torque_model`).
+        torque model its controls, the torque evaluated inside the ODE and any actuator states
+        integrated from their start values: :func:`ocp.spatial.simulate_torque.simulate_torque_model`).
 
         Returns the release velocity along the direction, its relative difference from the
         collocated one, and the largest range-of-motion and rate excursions on the grid of
