@@ -19,7 +19,8 @@ Prints, per model, the build time, the default guess's time, the solve's wall an
 (IPOPT from that guess), the iterations, the collocated and re-simulated release velocities
 and the verification; then, beside them, the planar three-segment arm driven by activations
 (``default_arm_actuators(segments=3, activation="direct")``, N = 50, unverified, as in
-benchmarks/actuated.py); the last line is ``ratio muscle/torque = X`` (of the pitch solves'
+benchmarks/actuated.py) and with activation dynamics (``activation="drive_smoothed"``); the
+last line is ``ratio muscle/torque = X`` (of the pitch solves'
 wall times). Issue 20's target: the muscle-driven
 pitch solves from its default guess in under 30 s.
 Run: ``.venv/bin/python benchmarks/pitch_muscle.py [N]``
@@ -79,20 +80,28 @@ for name, model in (("torque", IdealTorque()), ("muscle", MuscleTorque()),
     print(f"  verified: {ok} ({why})")
 
 # the planar arm beside it: the three-segment de Leva arm, activations as controls (the same first
-# stage: torque-velocity, no activation dynamics), maximal hand speed at 0.25 s (benchmarks/actuated.py)
-act = default_arm_actuators(segments=3, activation="direct")
-t0 = time.perf_counter()
-planar = StrikeOCP(n_segments=3, N=50, roots="radau", degree=3, actuators=act)
-pbuild = time.perf_counter() - t0
-pp = StrikeProblem(de_leva_arm(segments=3), horizon=0.25, actuators=act, objective="hand_speed",
-                   x0=(np.pi / 4, 0.5, 0.5, 0.0, 0.0, 0.0), rom=dict(zip(("elbow", "wrist"), human_rom(3)[1:])))
-w0 = planar._initial_guess(pp, None, planar.N)
-c0, t0 = time.process_time(), time.perf_counter()
-rp = planar.solve(pp, guess=w0, verify=False)
-pwall, pcpu = time.perf_counter() - t0, time.process_time() - c0
-print(f"planar 3-segment arm, activations as controls (N = 50): build {pbuild:.2f} s, "
-      f"solve {pwall:.2f} s wall / {pcpu:.2f} s CPU, {rp.iterations} iterations, {rp.solver_status}, "
-      f"hand speed {rp.speed_final:.3f} m/s")
+# stage: torque-velocity, no activation dynamics) and with the same activation dynamics (the smoothed
+# drive form), maximal hand speed at 0.25 s (benchmarks/actuated.py)
+pwalls = {}
+for name, mode, what in (("muscle", "direct", "activations as controls"),
+                         ("activation", "drive_smoothed", "activation dynamics (drive_smoothed)")):
+    act = default_arm_actuators(segments=3, activation=mode)
+    t0 = time.perf_counter()
+    planar = StrikeOCP(n_segments=3, N=50, roots="radau", degree=3, actuators=act)
+    pbuild = time.perf_counter() - t0
+    pp = StrikeProblem(de_leva_arm(segments=3), horizon=0.25, actuators=act, objective="hand_speed",
+                       x0=(np.pi / 4, 0.5, 0.5, 0.0, 0.0, 0.0),
+                       rom=dict(zip(("elbow", "wrist"), human_rom(3)[1:])))
+    w0 = planar._initial_guess(pp, None, planar.N)
+    c0, t0 = time.process_time(), time.perf_counter()
+    rp = planar.solve(pp, guess=w0, verify=False)
+    pwalls[name], pcpu = time.perf_counter() - t0, time.process_time() - c0
+    print(f"planar 3-segment arm, {what} (N = 50): build {pbuild:.2f} s, "
+          f"solve {pwalls[name]:.2f} s wall / {pcpu:.2f} s CPU, {rp.iterations} iterations, "
+          f"{rp.solver_status}, "
+          f"hand speed {rp.speed_final:.3f} m/s")
+pwall = pwalls["muscle"]
+print(f"ratio activation pitch / planar activation arm = {walls['activation'] / pwalls['activation']:.1f}")
 print(f"ratio muscle pitch / planar muscle arm = {walls['muscle'] / pwall:.1f}")
 print(f"muscle-driven solve target < {TARGET:g} s: {'met' if walls['muscle'] < TARGET else 'not met'}")
 print(f"ratio activation/muscle = {walls['activation'] / walls['muscle']:.2f}")
