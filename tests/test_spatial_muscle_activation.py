@@ -195,16 +195,20 @@ def test_model_declares_its_states_and_refuses_bad_input():
     assert exc.value.field == "a0"
 
 
+@pytest.fixture(scope="module")
+def pitch20():
+    return SpatialPitch(PROB.chain, N=20, torque=MuscleTorque(activation="drive_smoothed"), compiled=False)
+
+
 @pytest.mark.unit
-def test_default_guess_activations_satisfy_their_dynamics():
+def test_default_guess_activations_satisfy_their_dynamics(pitch20):
     """The default guess's activations start at 0 and are integrated (Runge-Kutta) under its
     drives, so the NLP's activation rows at the guess are the collocation error only: below 1e-2
     (a row is the rate error over the rate scale 1/tau_act; at N = 20 measured 1.5e-3, largest
     where an activation leaves 0 within a few ms, 1e-5 elsewhere), where activations held at
     each interval's drive (no dynamics) give rows above 1 (measured 6). Catches the states
     written to the wrong nodes, the drives of another interval, and a start other than 0."""
-    model = MuscleTorque(activation="drive_smoothed")
-    pitch = SpatialPitch(PROB.chain, N=20, torque=model, compiled=False)
+    pitch = pitch20
     w = pitch.default_guess(PROB)
     T, U, X, A = pitch._unpack(w)
     assert np.all(A[0] == 0) and np.all(U >= 0) and np.all(U <= 1) and np.all((A >= 0) & (A <= 1))
@@ -216,6 +220,33 @@ def test_default_guess_activations_satisfy_their_dynamics():
     held[1 + pitch.nu * pitch.N:] = np.hstack([X, targets]).ravel()
     r_held = pitch.constraints(PROB, held).reshape(pitch.N, pitch.degree, pitch.nx)[:, :, 2 * NQ:]
     assert np.max(np.abs(r_held)) > 1.0
+
+
+@pytest.mark.unit
+def test_guess_from_a_stateless_result_keeps_its_motion_and_drives_towards_its_activations(pitch20):
+    """guess_from_stateless copies the result's release time and node states exactly, starts the
+    activations at 0 and integrates them (activation rows below 1e-2, as the default guess's),
+    and with the result's activations held at 1 on one generator drives its activation up
+    (above 0.5 after the first 60 ms, 4 activation time constants): catches the result's
+    controls ignored or read for another generator. A result of another mesh names the field."""
+    from types import SimpleNamespace
+
+    from ocp.spatial.pitch_guess import guess_from_stateless
+
+    pitch = pitch20
+    T, _, X, _ = pitch._unpack(pitch.default_guess(PROB))
+    u = np.zeros((pitch.N, pitch.nu))
+    u[:, 4] = 1.0
+    w = guess_from_stateless(pitch, PROB, SimpleNamespace(T=T, u=u, X=X))
+    T2, V, X2, A = pitch._unpack(w)
+    assert T2 == T and np.array_equal(X2, X) and np.all(A[0] == 0)
+    r = pitch.constraints(PROB, w).reshape(pitch.N, pitch.degree, pitch.nx)[:, :, 2 * NQ:]
+    assert np.max(np.abs(r)) < 1e-2
+    t = pitch.node_times(T)
+    assert np.all(A[t >= 0.06, 4] > 0.5) and np.max(np.abs(np.delete(A, 4, axis=1))) < 1e-12
+    with pytest.raises(FieldError, match="result") as exc:
+        guess_from_stateless(pitch, PROB, SimpleNamespace(T=T, u=u[:5], X=X))
+    assert exc.value.field == "result"
 
 
 @pytest.mark.e2e

@@ -23,9 +23,10 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from ocp.errors import FieldError
 from ocp.spatial.rnea import rnea
 
-__all__ = ["planned_guess", "tracked_guess", "state_guess", "LEAD", "KP", "KD"]
+__all__ = ["planned_guess", "tracked_guess", "state_guess", "guess_from_stateless", "LEAD", "KP", "KD"]
 
 #: Fraction of the release time by which the first rotation's motion leads the last's.
 LEAD = 0.5
@@ -187,3 +188,38 @@ def state_guess(torque, prob, targets, t_nodes, degree: int,
                 x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             A.append(x)
     return np.array(U), np.array(A)
+
+
+def guess_from_stateless(pitch, prob, result) -> np.ndarray:
+    """A guess for ``pitch`` (a :class:`~ocp.spatial.pitch.SpatialPitch` whose torque model has
+    actuator states) from an optimum ``result`` of the same mesh without them (e.g.
+    activations as controls): its release time and node states ``(q, q')``, its controls as the
+    states' targets (:func:`state_guess`: for activation dynamics the activations, driven towards
+    them from 0). Measured on the default pitch at N = 40 (docs/spatial_pitch.md): a better local
+    optimum than the default guess's.
+
+    Parameters
+    ----------
+    pitch : SpatialPitch
+    prob : PitchProblem
+    result : PitchResult
+        With ``T`` (s), ``u`` (N, nu) and ``X`` (N d + 1, 2 nq) of ``pitch``'s mesh.
+
+    Returns
+    -------
+    ndarray (pitch.n_w,)
+        The NLP's variables, unscaled.
+
+    Raises
+    ------
+    FieldError
+        ``result`` of another mesh or control count (field ``result``).
+    """
+    K = pitch.N * pitch.degree + 1
+    U, X = np.asarray(result.u, float), np.asarray(result.X, float)
+    if U.shape != (pitch.N, pitch.nu) or X.shape != (K, 2 * pitch.nq):
+        raise FieldError("result", f"result: controls {U.shape} and states {X.shape} do not match the pitch's "
+                         f"mesh ({pitch.N}, {pitch.nu}) and ({K}, {2 * pitch.nq})")
+    T = float(result.T)
+    V, A = state_guess(pitch.torque, prob, U, pitch.node_times(T), pitch.degree)
+    return np.concatenate([[T], V.ravel(), np.hstack([X, A]).ravel()])
