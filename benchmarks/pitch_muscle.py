@@ -9,13 +9,18 @@ within 1 %, the ranges of motion and the rate guard on the dense grid):
 * torque-driven: :class:`~ocp.spatial.torque.IdealTorque`, ``|tau_i| <= tau_max_i``;
 * muscle-driven: :class:`~ocp.spatial.muscle_torque.MuscleTorque`, two Hill-type generators
   per rotation driven by activations in [0, 1] (torque-velocity, torque-angle; no activation
-  dynamics), re-simulated with the torque evaluated inside the ODE.
+  dynamics), re-simulated with the torque evaluated inside the ODE;
+* muscle-driven with activation dynamics: ``MuscleTorque(activation="drive_smoothed")``, the
+  activations node states (the drive form of the smoothed first-order dynamics, the strength
+  table's time constants), the drives in [0, 1] the controls; the re-simulation integrates the
+  activations too.
 
 Prints, per model, the build time, the default guess's time, the solve's wall and CPU time
 (IPOPT from that guess), the iterations, the collocated and re-simulated release velocities
 and the verification; then, beside them, the planar three-segment arm driven by activations
 (``default_arm_actuators(segments=3, activation="direct")``, N = 50, unverified, as in
-benchmarks/actuated.py); the last line is ``ratio muscle/torque = X`` (of the pitch solves'
+benchmarks/actuated.py) and with activation dynamics (``activation="drive_smoothed"``); the
+last line is ``ratio muscle/torque = X`` (of the pitch solves'
 wall times). Issue 20's target: the muscle-driven
 pitch solves from its default guess in under 30 s.
 Run: ``.venv/bin/python benchmarks/pitch_muscle.py [N]``
@@ -46,7 +51,10 @@ N = int(sys.argv[1]) if len(sys.argv) > 1 else 40
 
 prob = PitchProblem()
 walls = {}
-for name, model in (("torque", IdealTorque()), ("muscle", MuscleTorque())):
+LABELS = {"torque": "torque-driven pitch", "muscle": "muscle-driven pitch",
+          "activation": "muscle-driven pitch with activation dynamics"}
+for name, model in (("torque", IdealTorque()), ("muscle", MuscleTorque()),
+                    ("activation", MuscleTorque(activation="drive_smoothed"))):
     t0 = time.perf_counter()
     pitch = SpatialPitch(prob.chain, N=N, torque=model)
     build = time.perf_counter() - t0
@@ -62,7 +70,7 @@ for name, model in (("torque", IdealTorque()), ("muscle", MuscleTorque())):
     ok, why = pitch_status(r)
     walls[name] = wall
     c = r.check
-    print(f"{name}-driven pitch (N = {N}, {pitch.nu} controls per interval, {pitch.n_w} variables, "
+    print(f"{LABELS[name]} (N = {N}, {pitch.nu} controls per interval, {pitch.n_w} variables, "
           f"{'compiled' if pitch.compiled else 'interpreted'}): build {build:.2f} s, "
           f"default guess {guess:.2f} s, solve {wall:.2f} s wall / {cpu:.2f} s CPU, {r.iterations} iterations, "
           f"{r.status}")
@@ -72,20 +80,29 @@ for name, model in (("torque", IdealTorque()), ("muscle", MuscleTorque())):
     print(f"  verified: {ok} ({why})")
 
 # the planar arm beside it: the three-segment de Leva arm, activations as controls (the same first
-# stage: torque-velocity, no activation dynamics), maximal hand speed at 0.25 s (benchmarks/actuated.py)
-act = default_arm_actuators(segments=3, activation="direct")
-t0 = time.perf_counter()
-planar = StrikeOCP(n_segments=3, N=50, roots="radau", degree=3, actuators=act)
-pbuild = time.perf_counter() - t0
-pp = StrikeProblem(de_leva_arm(segments=3), horizon=0.25, actuators=act, objective="hand_speed",
-                   x0=(np.pi / 4, 0.5, 0.5, 0.0, 0.0, 0.0), rom=dict(zip(("elbow", "wrist"), human_rom(3)[1:])))
-w0 = planar._initial_guess(pp, None, planar.N)
-c0, t0 = time.process_time(), time.perf_counter()
-rp = planar.solve(pp, guess=w0, verify=False)
-pwall, pcpu = time.perf_counter() - t0, time.process_time() - c0
-print(f"planar 3-segment arm, activations as controls (N = 50): build {pbuild:.2f} s, "
-      f"solve {pwall:.2f} s wall / {pcpu:.2f} s CPU, {rp.iterations} iterations, {rp.solver_status}, "
-      f"hand speed {rp.speed_final:.3f} m/s")
+# stage: torque-velocity, no activation dynamics) and with the same activation dynamics (the smoothed
+# drive form), maximal hand speed at 0.25 s (benchmarks/actuated.py)
+pwalls = {}
+for name, mode, what in (("muscle", "direct", "activations as controls"),
+                         ("activation", "drive_smoothed", "activation dynamics (drive_smoothed)")):
+    act = default_arm_actuators(segments=3, activation=mode)
+    t0 = time.perf_counter()
+    planar = StrikeOCP(n_segments=3, N=50, roots="radau", degree=3, actuators=act)
+    pbuild = time.perf_counter() - t0
+    pp = StrikeProblem(de_leva_arm(segments=3), horizon=0.25, actuators=act, objective="hand_speed",
+                       x0=(np.pi / 4, 0.5, 0.5, 0.0, 0.0, 0.0),
+                       rom=dict(zip(("elbow", "wrist"), human_rom(3)[1:])))
+    w0 = planar._initial_guess(pp, None, planar.N)
+    c0, t0 = time.process_time(), time.perf_counter()
+    rp = planar.solve(pp, guess=w0, verify=False)
+    pwalls[name], pcpu = time.perf_counter() - t0, time.process_time() - c0
+    print(f"planar 3-segment arm, {what} (N = 50): build {pbuild:.2f} s, "
+          f"solve {pwalls[name]:.2f} s wall / {pcpu:.2f} s CPU, {rp.iterations} iterations, "
+          f"{rp.solver_status}, "
+          f"hand speed {rp.speed_final:.3f} m/s")
+pwall = pwalls["muscle"]
+print(f"ratio activation pitch / planar activation arm = {walls['activation'] / pwalls['activation']:.1f}")
 print(f"ratio muscle pitch / planar muscle arm = {walls['muscle'] / pwall:.1f}")
 print(f"muscle-driven solve target < {TARGET:g} s: {'met' if walls['muscle'] < TARGET else 'not met'}")
+print(f"ratio activation/muscle = {walls['activation'] / walls['muscle']:.2f}")
 print(f"ratio muscle/torque = {walls['muscle'] / walls['torque']:.2f}")
