@@ -23,7 +23,14 @@ from ocp.errors import FieldError
 from ocp.model import human_rom
 from ocp.optimal.verification import VerifyOptions
 from ocp.tasks.bounds_report import bounds_section
-from ocp.tasks.release_window import WINDOW_COLUMNS, window_lines, window_resolve, window_row
+from ocp.tasks.release_window import (
+    STARTS,
+    WINDOW_COLUMNS,
+    _continued,
+    window_lines,
+    window_resolve,
+    window_row,
+)
 
 TIGHT = {"tol": 1e-11, "acceptable_tol": 1e-9, "max_iter": 3000}
 N = 20
@@ -103,3 +110,38 @@ def test_bad_windows_are_refused_with_the_field_named(cut):
     with pytest.raises(FieldError, match="fixed final time") as e:
         window_resolve(ocp, fixed, 1.0, 0.2)
     assert e.value.field == "horizon"
+
+
+def test_the_warm_re_solve_continues_the_optimum_in_fewer_iterations(cut):
+    # start="warm" follows the optimum from its own decision vector: a verified optimum of the
+    # longer window, never slower than the optimum it starts from (which stays feasible; to
+    # IPOPT's tolerance, tol 1e-11), released after the old bound, in fewer IPOPT iterations
+    # than the cold solve (a warm start that silently fell back to the cold one, or dropped the
+    # decision vector, would take the cold solve's iterations). It need not reach the cold
+    # solve's optimum: on this arm it stays at a nearer, poorer one (docs/activation_drive.md)
+    ocp, res, df = cut
+    price = df.set_index("bound").loc["horizon.upper", "derivative"]
+    longer = res.problem.replace(horizon=(WINDOW[0], 0.2))
+    warm = _continued(ocp, res, longer, VerifyOptions())
+    cold = ocp.solve(longer, guess=res, N=res.N)
+    assert warm is not None and warm.success and cold.success, (warm and warm.message, cold.message)
+    assert warm.speed_final >= res.speed_final - 1e-9
+    assert WINDOW[1] < warm.horizon <= 0.2 + 1e-8
+    assert warm.iterations < cold.iterations
+    rows = {s: window_resolve(ocp, res, price, 0.2, label="cut", start=s) for s in STARTS}
+    assert rows["cold"]["speed_new_m_s"] == pytest.approx(cold.speed_final, rel=1e-9)  # the default
+    assert rows["warm"]["speed_new_m_s"] == pytest.approx(warm.speed_final, rel=1e-9)
+    assert window_resolve(ocp, res, price, 0.2)["speed_new_m_s"] == rows["cold"]["speed_new_m_s"]
+    text = "\n".join(bounds_section([("cut", ocp, res)], window_upper=0.2, window_start="warm"))
+    assert "the optimum continued, warm-started at it" in text
+    assert f"{warm.speed_final:.3f} m/s" in text
+
+
+def test_an_unknown_start_is_refused_with_the_field_named(cut):
+    ocp, res, _ = cut
+    with pytest.raises(FieldError, match=r"start: expected one of \('cold', 'warm'\)") as e:
+        window_resolve(ocp, res, 1.0, 0.2, start="hot")
+    assert e.value.field == "start"
+    with pytest.raises(FieldError, match=r"window_start: expected one of") as e:
+        bounds_section([("cut", ocp, res)], window_start="hot")
+    assert e.value.field == "window_start"

@@ -14,8 +14,9 @@ import pandas as pd
 
 from ocp.analysis.active_bounds import active_bounds
 from ocp.analysis.elasticities import actuator_elasticities
+from ocp.errors import FieldError
 from ocp.optimal.sensitivity import sensitivities
-from ocp.tasks.release_window import WINDOW_UPPER, window_lines, window_row
+from ocp.tasks.release_window import STARTS, WINDOW_UPPER, window_lines, window_row
 
 __all__ = ["optimum_bounds_lines", "bounds_section", "human_bounds_section", "release_sentence",
            "driver_sentence", "limit_name"]
@@ -26,6 +27,9 @@ _DEG = math.pi / 180.0
 #: 3 pi/2 - alpha), the elbow's alpha - beta (> 0 flexed).
 _SIDE_NAMES = {("shoulder", "lower"): "flexion", ("shoulder", "upper"): "extension",
                ("elbow", "upper"): "flexion", ("elbow", "lower"): "extension"}
+#: How the report names a release-window re-solve's start.
+_START_WORDS = {"cold": "started from the optimum's controls",
+                "warm": "the optimum continued, warm-started at it"}
 #: The release-window step a sentence quotes, s.
 WINDOW_STEP = 0.010
 
@@ -157,7 +161,7 @@ def optimum_bounds_lines(label: str, bounds: pd.DataFrame, elasticities: pd.Data
 
 
 def bounds_section(entries, title: str = "## Bounds made visible", n_top: int = 8,
-                   window_upper: float | None = WINDOW_UPPER) -> list[str]:
+                   window_upper: float | None = WINDOW_UPPER, window_start: str = "cold") -> list[str]:
     """The report section for several optima.
 
     Parameters
@@ -172,6 +176,9 @@ def bounds_section(entries, title: str = "## Bounds made visible", n_top: int = 
         The optima that release at their window's upper bound are re-solved with the bound at
         this time, s (:func:`ocp.tasks.release_window.window_resolve`; default 0.5 s); ``None``:
         no re-solve.
+    window_start : {"cold", "warm"}
+        How those re-solves start (:func:`~ocp.tasks.release_window.window_resolve`'s ``start``:
+        default ``"cold"``, from the optimum's controls; ``"warm"``, the optimum continued).
 
     Returns
     -------
@@ -180,7 +187,14 @@ def bounds_section(entries, title: str = "## Bounds made visible", n_top: int = 
         line saying why. The last subsection ("Release window") lists, per optimum with a free
         release time, the window's price, and for those at its upper bound the re-solve's
         speed, release time and both whip shares.
+
+    Raises
+    ------
+    FieldError
+        An unknown ``window_start`` (field ``"window_start"``).
     """
+    if window_start not in STARTS:
+        raise FieldError("window_start", f"window_start: expected one of {STARTS}, got {window_start!r}")
     L = [title, "",
          "Per optimum: the bounds it sits at (ranges of motion, release window, fixed initial "
          "posture, control and activation bounds, rate limits, the release angle), when, and the "
@@ -198,7 +212,7 @@ def bounds_section(entries, title: str = "## Bounds made visible", n_top: int = 
             continue
         L += optimum_bounds_lines(label, b, e, n_top)
         row = None if window_upper is None else window_row(ocp, result, b, window_upper,
-                                                           label=label)
+                                                           label=label, start=window_start)
         if row is not None:
             window.append(row)
     if window_upper is not None:
@@ -207,13 +221,14 @@ def bounds_section(entries, title: str = "## Bounds made visible", n_top: int = 
               f"Per optimum with a free release time: the price of the window's upper bound (d v* "
               f"/ d T_ub, its multiplier; 0 inside the window), and for the {n_at} of {len(window)} "
               f"that release at the bound a re-solve with the window up to {window_upper:g} s "
-              "(warm-started at the optimum, verified), with the elbow's whip shares of both "
+              f"({_START_WORDS[window_start]}, verified), with the elbow's whip shares of both "
               "(CVODES re-simulations).", ""] + window_lines(window)
     return L
 
 
 def human_bounds_section(outcomes, ocps: dict, n_top: int = 8,
-                         window_upper: float | None = WINDOW_UPPER) -> list[str]:
+                         window_upper: float | None = WINDOW_UPPER,
+                         window_start: str = "cold") -> list[str]:
     """:func:`bounds_section` of the human study's optimised outcomes.
 
     Parameters
@@ -222,9 +237,9 @@ def human_bounds_section(outcomes, ocps: dict, n_top: int = 8,
         The study's outcomes; those with a ``result`` (the optimised strategy) are reported.
     ocps : dict
         ``(segments, kind) -> StrikeOCP``, the builders that solved them (studies/human_strike.py).
-    n_top, window_upper
+    n_top, window_upper, window_start
         As for :func:`bounds_section`.
     """
     entries = [(o.label, ocps[(o.case.n, o.kind)], o.result) for o in outcomes
                if getattr(o, "result", None) is not None]
-    return bounds_section(entries, n_top=n_top, window_upper=window_upper)
+    return bounds_section(entries, n_top=n_top, window_upper=window_upper, window_start=window_start)
