@@ -206,3 +206,17 @@ def test_figure_clips_to_zero_one_and_labels():
         assert "elbow sub-chain, segment power split" in texts
     finally:
         plt.close(fig)
+
+
+def test_section_with_nothing_bounded():
+    """No optimum of the bounded arms (``--segments 3`` with the default ``--share-segments 2``):
+    the empty table (object columns, as a DataFrame built from no rows) gives the "(none
+    bounded)" row and the left-out list, no error (the study crashed here writing its report)."""
+    b = _bounds().iloc[:0].astype(object)
+    why = "not bounded (--share-segments 2)"
+    T = pd.DataFrame(dict(case=["c_optimised"], arm="male", segments=3, task="hand",
+                          base_strategy="optimised", physical=True, share_bounds_status=why,
+                          share_bounds_status_joint3=why))
+    text = "\n".join(share_bounds_section(T, b, 0.01))
+    assert "| (none bounded) |" in text
+    assert "c_optimised: not bounded (--share-segments 2)" in text

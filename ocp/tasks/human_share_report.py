@@ -179,6 +179,10 @@ def share_bounds_section(T: pd.DataFrame, bounds: pd.DataFrame, eps: float) -> l
     L = ["## How much is whip: the share as an interval", ""]
     if eps == 0:
         return L + ["Not computed (`--share-eps 0`).", ""]
+    # an empty table (no optimum of the bounded arms, e.g. --segments 3 with the default
+    # --share-segments 2) has object columns: numbers as floats for the isfinite tests
+    bounds = bounds.astype({c: float for c in ("share_low", "share_high", "share_optimum")
+                            if c in bounds.columns})
     L += [f"An optimum's whip share belongs to that optimum, not to the task. For every optimised "
           f"strike, `ocp.optimal.share_bounds.share_bounds` finds the least and the greatest share "
           f"among strikes of the same problem that reach at least {100 * (1 - eps):g} % of its speed "
