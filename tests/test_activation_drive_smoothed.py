@@ -146,3 +146,15 @@ def test_onsets_read_the_equivalent_excitation_of_a_drive():
     assert abs(onset - 0.1) <= 1e-3 + 1e-12
     v_half = t[np.flatnonzero(extra[ext] >= 0.5)[0]]
     assert abs(v_half - 0.1) > 5e-3  # the drive's own half-way time is elsewhere
+
+
+def test_time_constants_beyond_the_monotone_ratio_are_refused():
+    """tau_deact / tau_act >= 11.03: the smoothed rate is not monotone in u there (the test
+    above), so the drive would be another model; the generator refuses it, naming tau_deact."""
+    from ocp.actuators import default_generator
+
+    with pytest.raises(ValueError, match=r"tau_deact / tau_act = 12 >= 11.03"):
+        default_generator("elbow", "extension", activation="drive_smoothed", tau_act=0.01, tau_deact=0.12)
+    g = default_generator("elbow", "extension", activation="drive_smoothed", tau_act=0.01, tau_deact=0.11)
+    assert g.tau_deact == 0.11
+    default_generator("elbow", "extension", activation="dynamics", tau_act=0.01, tau_deact=0.12)

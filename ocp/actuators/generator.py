@@ -54,6 +54,9 @@ _ANGLE_FIELDS = ("angle_opt", "angle_width")
 _ACT_FIELDS = ("tau_act", "tau_deact", "act_smoothing")
 #: The activation parameters of the drive form (no switch, so no smoothing width).
 _DRIVE_FIELDS = ("tau_act", "tau_deact")
+#: ``activation="drive_smoothed"`` equals ``"dynamics"`` while the smoothed rate increases with the
+#: excitation: ``tau_deact / tau_act`` below ``1 + 1/0.0997`` (docs/activation_drive.md).
+DRIVE_SMOOTHED_MAX_RATIO = 11.03
 
 
 @dataclass(frozen=True)
@@ -154,6 +157,11 @@ class TorqueGenerator:
                 object.__setattr__(self, f, _check(f, getattr(self, f), owner))
         if self.activation not in _ACTIVATION_MODES:
             raise ValueError(f"{owner}: activation must be one of {_ACTIVATION_MODES}, got {self.activation!r}")
+        if self.activation == "drive_smoothed" and self.tau_deact / self.tau_act >= DRIVE_SMOOTHED_MAX_RATIO:
+            raise ValueError(f"{owner}: tau_deact / tau_act = {self.tau_deact / self.tau_act:.4g} >= "
+                             f"{DRIVE_SMOOTHED_MAX_RATIO}: the smoothed rate is then not monotone in the "
+                             "excitation and activation=\"drive_smoothed\" is not the same model as "
+                             "\"dynamics\"; use activation=\"dynamics\" or lower tau_deact")
         lo = _real(self.a_min, f"{owner}: a_min")
         hi = _real(self.a_max, f"{owner}: a_max")
         if not 0.0 <= lo < hi <= 1.0:
