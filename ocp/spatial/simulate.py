@@ -125,9 +125,7 @@ def simulate_spatial(chain: SpatialChain, breaks, tau, q0, qd0=None, *, per_inte
     if not isinstance(chain, SpatialChain):
         raise TypeError(f"chain must be a SpatialChain, got {type(chain).__name__}")
     nq = chain.nq
-    tb = np.asarray(breaks, dtype=float).ravel()
-    if tb.size < 2 or not np.all(np.isfinite(tb)) or np.any(np.diff(tb) <= 0):
-        raise FieldError("breaks", f"breaks must be >= 2 finite, strictly increasing times (s), got {tb}")
+    tb = check_breaks(breaks)
     K = tb.size - 1
     u = np.asarray(tau, dtype=float)
     if u.shape == (nq,):
@@ -135,32 +133,69 @@ def simulate_spatial(chain: SpatialChain, breaks, tau, q0, qd0=None, *, per_inte
     if u.shape != (K, nq) or not np.all(np.isfinite(u)):
         raise FieldError("tau", f"tau must be finite, shape ({K}, {nq}) (one row per interval of "
                          f"breaks) or ({nq},), got shape {np.shape(tau)}")
-    x0 = []
+    x0 = check_start(chain, q0, qd0)
+    check_grid_options(per_interval, tol)
+    F = _integrator(chain.structure, int(per_interval), float(tol))
+    t, X, us = step_intervals(F, x0, u, tb, per_interval, chain.param_vector())
+    return SpatialTrajectory(t, X[:, :nq], X[:, nq:], us, chain)
+
+
+# -- shared by the torque-model simulation (ocp.spatial.simulate_torque) -------------------
+def check_breaks(breaks) -> np.ndarray:
+    """``breaks`` as a float array, or a FieldError naming it: >= 2 finite, strictly
+    increasing times (s)."""
+    tb = np.asarray(breaks, dtype=float).ravel()
+    if tb.size < 2 or not np.all(np.isfinite(tb)) or np.any(np.diff(tb) <= 0):
+        raise FieldError("breaks", f"breaks must be >= 2 finite, strictly increasing times (s), got {tb}")
+    return tb
+
+
+def check_start(chain: SpatialChain, q0, qd0) -> np.ndarray:
+    """The start state ``(q0, qd0)`` (qd0 None: at rest), or a FieldError naming the field."""
+    nq, x0 = chain.nq, []
     for name, v in (("q0", q0), ("qd0", np.zeros(nq) if qd0 is None else qd0)):
         a = np.asarray(v, dtype=float)
         if a.shape != (nq,) or not np.all(np.isfinite(a)):
             raise FieldError(name, f"{name} must be {nq} finite numbers (one per coordinate "
                              f"{list(chain.coordinate_names)}), got shape {a.shape}")
         x0.append(a)
+    return np.concatenate(x0)
+
+
+def check_grid_options(per_interval, tol) -> None:
+    """A FieldError naming ``per_interval`` (an integer >= 1) or ``tol`` (> 0) when wrong."""
     if isinstance(per_interval, bool) or not isinstance(per_interval, (int, np.integer)) or per_interval < 1:
         raise FieldError("per_interval", f"per_interval must be an integer >= 1, got {per_interval!r}")
     if not (np.isfinite(tol) and tol > 0):
         raise FieldError("tol", f"tol must be > 0, got {tol!r}")
-    F = _integrator(chain.structure, int(per_interval), float(tol))
-    par = chain.param_vector()
-    x = np.concatenate(x0)
-    ts, xs, us = [tb[:1]], [x[None, :]], [u[:1]]
+
+
+def step_intervals(F: ca.Function, x0, U, tb, per_interval: int, p_tail):
+    """Integrate interval by interval with ``F`` (an integrator in normalised time, ``p = (U[k],
+    h, p_tail)``), restarting at every break; a Ctrl-C or SIGTERM during CVODES raises as itself
+    (:func:`ocp.simulation.interrupt.casadi_call`).
+
+    Returns
+    -------
+    t : (n,) s, X : (n, nx) states, Us : (n, nu) the controls at each output time (at a break
+    the next interval's; at the end the last interval's).
+    """
+    from ocp.simulation.interrupt import casadi_call
+
+    K = tb.size - 1
+    x = np.asarray(x0, float)
+    ts, xs, us = [tb[:1]], [x[None, :]], [U[:1]]
     s = np.linspace(0.0, 1.0, per_interval + 1)[1:]
     for k in range(K):
         h = tb[k + 1] - tb[k]
         try:
-            out = np.asarray(F(x0=x, p=np.concatenate([u[k], [h], par]))["xf"]).T
+            out = np.asarray(casadi_call(F, x0=x, p=np.concatenate([U[k], [h], p_tail]))["xf"]).T
         except RuntimeError as exc:
             raise RuntimeError(f"CVODES failed on interval {k} [{tb[k]}, {tb[k + 1]}] s: {exc}") from exc
         ts.append(tb[k] + h * s)
         xs.append(out)
-        us.append(np.tile(u[min(k + 1, K - 1)], (per_interval, 1)))
-        us[-1][:-1] = u[k]
+        nxt = np.tile(U[min(k + 1, K - 1)], (per_interval, 1))
+        nxt[:-1] = U[k]
+        us.append(nxt)
         x = out[-1]
-    X = np.vstack(xs)
-    return SpatialTrajectory(np.concatenate(ts), X[:, :nq], X[:, nq:], np.vstack(us), chain)
+    return np.concatenate(ts), np.vstack(xs), np.vstack(us)

@@ -27,7 +27,15 @@ import numpy as np
 from ocp.errors import FieldError
 from ocp.model.spatial import SpatialChain
 from ocp.model.spatial_dynamics import spatial_symbolic
-from ocp.spatial.simulate import CVODES_OPTIONS, DEFAULT_TOL, SpatialTrajectory
+from ocp.spatial.simulate import (
+    CVODES_OPTIONS,
+    DEFAULT_TOL,
+    SpatialTrajectory,
+    check_breaks,
+    check_grid_options,
+    check_start,
+    step_intervals,
+)
 from ocp.spatial.torque import TorqueModel
 
 __all__ = ["simulate_torque_model", "simulate_torque_states"]
@@ -113,9 +121,7 @@ def simulate_torque_states(chain: SpatialChain, breaks, u, q0, torque: TorqueMod
         raise FieldError("torque", f"torque must be a TorqueModel, got {type(torque).__name__}")
     nq = chain.nq
     nu, ntp = torque.n_controls(nq), torque.n_params(nq)
-    tb = np.asarray(breaks, dtype=float).ravel()
-    if tb.size < 2 or not np.all(np.isfinite(tb)) or np.any(np.diff(tb) <= 0):
-        raise FieldError("breaks", f"breaks must be >= 2 finite, strictly increasing times (s), got {tb}")
+    tb = check_breaks(breaks)
     K = tb.size - 1
     U = np.asarray(u, dtype=float)
     if U.shape != (K, nu) or not np.all(np.isfinite(U)):
@@ -126,43 +132,19 @@ def simulate_torque_states(chain: SpatialChain, breaks, u, q0, torque: TorqueMod
         raise FieldError("params", f"params must be {ntp} finite numbers (the torque model's parameters), "
                          f"got shape {tp.shape}")
     na = torque.n_states(nq)
-    x0 = []
-    for name, v, n in (("q0", q0, nq), ("qd0", np.zeros(nq) if qd0 is None else qd0, nq),
-                       ("a0", np.zeros(na) if a0 is None else a0, na)):
-        a = np.asarray(v, dtype=float).reshape(-1) if name == "a0" else np.asarray(v, dtype=float)
-        if name == "a0" and (a.shape != (n,) or not np.all(np.isfinite(a))):
-            raise FieldError("a0", f"a0 must be {n} finite numbers (the torque model's actuator states), "
-                             f"got shape {a.shape}")
-        if a.shape != (n,) or not np.all(np.isfinite(a)):
-            raise FieldError(name, f"{name} must be {nq} finite numbers (one per coordinate "
-                             f"{list(chain.coordinate_names)}), got shape {a.shape}")
-        x0.append(a)
-    if isinstance(per_interval, bool) or not isinstance(per_interval, (int, np.integer)) or per_interval < 1:
-        raise FieldError("per_interval", f"per_interval must be an integer >= 1, got {per_interval!r}")
-    if not (np.isfinite(tol) and tol > 0):
-        raise FieldError("tol", f"tol must be > 0, got {tol!r}")
+    x_mech = check_start(chain, q0, qd0)
+    a_start = np.asarray(np.zeros(na) if a0 is None else a0, dtype=float).reshape(-1)
+    if a_start.shape != (na,) or not np.all(np.isfinite(a_start)):
+        raise FieldError("a0", f"a0 must be {na} finite numbers (the torque model's actuator states), "
+                         f"got shape {a_start.shape}")
+    check_grid_options(per_interval, tol)
     _MODELS.setdefault(torque.key, torque)
     F = _integrator(tuple(chain.structure), torque.key, int(per_interval), float(tol))
-    par = chain.param_vector()
-    x = np.concatenate(x0)
-    ts, xs, us = [tb[:1]], [x[None, :]], [U[:1]]
-    s = np.linspace(0.0, 1.0, per_interval + 1)[1:]
-    for k in range(K):
-        h = tb[k + 1] - tb[k]
-        try:
-            out = np.asarray(F(x0=x, p=np.concatenate([U[k], [h], par, tp]))["xf"]).T
-        except RuntimeError as exc:
-            raise RuntimeError(f"CVODES failed on interval {k} [{tb[k]}, {tb[k + 1]}] s: {exc}") from exc
-        ts.append(tb[k] + h * s)
-        xs.append(out)
-        nxt = np.tile(U[min(k + 1, K - 1)], (per_interval, 1))
-        nxt[:-1] = U[k]
-        us.append(nxt)
-        x = out[-1]
-    X, Uo = np.vstack(xs), np.vstack(us)
+    t, X, Uo = step_intervals(F, np.concatenate([x_mech, a_start]), U, tb, per_interval,
+                              np.concatenate([chain.param_vector(), tp]))
     q, qd, A = X[:, :nq], X[:, nq:2 * nq], X[:, 2 * nq:]
     if na:
         tau = np.asarray(torque.state_function(nq).map(X.shape[0])(Uo.T, A.T, q.T, qd.T, tp)[0]).T
     else:
         tau = np.asarray(torque.function(nq).map(X.shape[0])(Uo.T, q.T, qd.T, tp)).T
-    return SpatialTrajectory(np.concatenate(ts), q, qd, tau, chain), A
+    return SpatialTrajectory(t, q, qd, tau, chain), A
