@@ -307,13 +307,16 @@ def atomic_output_dir(out: str | Path, study: str | None = None, producer: str |
 
 
 def versions() -> dict:
-    """Versions of Python and the packages a result depends on."""
+    """Versions of Python and the packages a result depends on, and the linear algebra's
+    threads (``blas_threads``, :mod:`ocp.threads`: the optima can depend on them)."""
     out = {"python": platform.python_version()}
     for pkg in ("ocp", "casadi", "numpy", "pandas", "matplotlib", "scipy"):
         try:
             out[pkg] = metadata.version(pkg)
         except metadata.PackageNotFoundError:
             pass
+    from ocp.threads import blas_threads
+    out["blas_threads"] = blas_threads()
     return out
 
 
