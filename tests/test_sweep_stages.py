@@ -143,6 +143,37 @@ def test_an_adopted_audit_optimum_is_propagated_by_the_passes():
     assert asked[1] == ("passes/2", [0, 2, 4])
 
 
+def test_the_first_pass_skips_the_warm_starts_the_chunks_already_solved():
+    """Made-up records, no solving: point i's chunk search was warm-started from point
+    i - 1's optimum (``warm_from``), so the first pass re-solves i from i + 1 only (the solve
+    from i - 1 would repeat it: the same guess and NLP). Point 3 starts a chunk (no warm
+    start), so it is re-solved from both sides; once point 1 has a new optimum, point 2 is
+    re-solved from it again. Catches the skip dropped (every point from both sides), the
+    wrong neighbour skipped (i + 1), and a skip that outlives the optimum it was about."""
+    sw = make_sweep()  # 6 points in a line
+    current = {i: _rec(i, 10.0) for i in range(6)}
+    for i in range(6):
+        current[i]["row"]["warm_from"] = "" if i in (0, 3) else str(i - 1)
+    asked = []
+
+    def run(d, tasks):
+        asked.append((d, {t["point"]: [j for j, _ in t["sources"]] for t in tasks}))
+        return {t["point"]: {"inputs": t["inputs"], "improved": d == "passes/1" and t["point"] == 1,
+                             "candidate": _rec(t["point"], 11.0, f"{d} from")} for t in tasks}
+
+    def task(kind, i, d, sources, current_speed, pass_):
+        return {"point": i, "sources": sources, "current_speed": current_speed,
+                "inputs": [current_speed, [j for j, _ in sources]]}
+
+    imp = Improver(sw, run, task, current, _Log())
+    assert imp.tried_in_chunk(2, 1) and not imp.tried_in_chunk(1, 2) and not imp.tried_in_chunk(3, 2)
+    imp.neighbour_passes(set(range(6)))
+    assert asked[0] == ("passes/1", {0: [1], 1: [2], 2: [3], 3: [2, 4], 4: [5]})
+    # point 1 improved: its new optimum was never tried by point 2's chunk
+    assert not imp.tried_in_chunk(2, 1)
+    assert asked[1] == ("passes/2", {0: [1], 2: [1]})
+
+
 def test_a_partly_recorded_chunk_is_completed_on_resume(tmp_path):
     """A sweep stopped mid-chunk leaves some of a chunk's records (made here from a full
     run: chunk 0 keeps its head only, chunk 1 its tail only, chunk 2 nothing). Resumed,

@@ -4,9 +4,10 @@ After the chunks (:mod:`ocp.sweep.points`), each point's optimum is the best ver
 of its own search, warm-started only by the neighbours solved before it in its chunk. Then:
 
 1. **neighbour passes**: every point is re-solved from the current optima of all its
-   neighbours (both sides, across chunks; :func:`ocp.sweep.order.neighbours`), and a
-   verified improvement by more than :data:`~ocp.sweep.stages.IMPROVEMENT` (relative) is
-   adopted. A pass uses the optima as they were at its start (so its points are
+   neighbours (both sides, across chunks; :func:`ocp.sweep.order.neighbours`), except the
+   ones its own search was already warm-started from (:meth:`Improver.tried_in_chunk`: the
+   same solve again), and a verified improvement by more than
+   :data:`~ocp.sweep.stages.IMPROVEMENT` (relative) is adopted. A pass uses the optima as they were at its start (so its points are
    independent tasks, solved anywhere in any order), and the next pass re-solves only the
    points next to one that improved; at most ``neighbour_passes`` passes;
 2. **audit**: at the audited points (:attr:`~ocp.sweep.Sweep.audited`) an independent full
@@ -50,6 +51,7 @@ class Improver:
     def __init__(self, sweep, run, task, current: dict, log):
         self.sweep, self.run, self.task, self.current, self.log = sweep, run, task, current, log
         self.source = {i: "points" for i in current}  # where each point's optimum was found
+        self.chunk_records = dict(current)  # the records the chunks computed (or resumed)
         self.passes: list[dict] = []
         self.warnings: list[str] = []
 
@@ -63,7 +65,8 @@ class Improver:
             d = f"passes/{k}"
             targets = {}
             for i in range(len(sw)):
-                src = [j for j in sw.neighbours[i] if j in changed and self.current[j].get("warm")]
+                src = [j for j in sw.neighbours[i] if j in changed and self.current[j].get("warm")
+                       and not self.tried_in_chunk(i, j)]
                 if src:
                     targets[i] = src
             tasks = [self.task("pass", i, d, sources=[(j, self.current[j]) for j in src],
@@ -87,6 +90,20 @@ class Improver:
             self.log.say(f"pass {k}: {len(targets)} points re-solved from their neighbours' "
                          f"optima, {len(improved)} improved")
             changed = set(improved)
+
+    def tried_in_chunk(self, i: int, j: int) -> bool:
+        """Was point ``i``'s search already warm-started from ``j``'s current optimum?
+
+        True when ``j``'s optimum is still the one its chunk found and ``i``'s chunk search
+        used it as a warm start (``warm_from`` of ``i``'s record): re-solving ``i`` from it
+        would repeat that solve (the same guess, mesh and NLP give the same iterate), and a
+        warm start's optimum is always verified by the search, so it cannot beat ``i``'s
+        current optimum. The first pass skips these (about half its solves: the neighbour
+        solved before ``i`` in its chunk); measured in docs/sweeps.md."""
+        if self.current[j] is not self.chunk_records.get(j) or i not in self.chunk_records:
+            return False
+        used = str(self.chunk_records[i]["row"].get("warm_from") or "").split()
+        return str(j) in used
 
     def audit(self, audits: dict) -> dict[int, tuple[float, float]]:
         """Compare the audit's optima with the points'; adopt the faster ones.
