@@ -26,11 +26,7 @@ Subpackages follow the pipeline (docs/index.md)::
 
 from importlib import metadata as _metadata
 
-from ocp.threads import limit_threads as _limit_threads
-
-_limit_threads()  # before anything loads the linear algebra: the numbers do not depend on the cores
-
-
+import ocp.threads  # noqa: F401  (first: one BLAS thread, so the numbers do not depend on the cores)
 from ocp.analysis import energy_budget, energy_flow, induced_accelerations, strike_metrics
 from ocp.model import Chain, Segment, de_leva_arm, paper_arm
 from ocp.optimal.continuation import solve_family

@@ -38,12 +38,15 @@ def test_directed_strike_maximises_the_velocity_component(ocp2):
 
 def test_terminal_angle_bound_holds_and_costs_speed(ocp2):
     """The shoulder may not pass alpha = 1.0 rad at the end: the optimum ends at or below
-    it (1e-6 rad, IPOPT's feasibility) although the unbounded optimum of the same start ends
-    beyond it."""
+    it (1e-6 rad, IPOPT's feasibility) although the unbounded optimum from the default guess
+    ends beyond it. The bounded problem is solved by a 4-start search, not from the unbounded
+    optimum alone: that one start's path depends on the last bits of the factorisation (with
+    the BLAS on two threads it verified, on one it ran 739 iterations to a point that fails
+    verification), and the bound, not that start, is what is tested."""
     free = StrikeProblem(paper_arm(), horizon=T, tau_max=(30, 10))
     r0 = ocp2.solve(free)
     assert r0.success and r0.trajectory.q[-1, 0] > 1.0
-    r = ocp2.solve(free.replace(terminal_bounds={"alpha": (-np.inf, 1.0)}), guess=r0)
+    r = multistart(ocp2, free.replace(terminal_bounds={"alpha": (-np.inf, 1.0)}), n_starts=4, seed=1)
     assert r.success
     assert r.trajectory.q[-1, 0] <= 1.0 + 1e-6
     assert r.resim.q[-1, 0] <= 1.0 + 0.01  # the re-simulation too, within verification

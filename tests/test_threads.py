@@ -13,9 +13,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+import casadi
 import pytest
 
-import casadi
 import ocp  # noqa: F401  (import sets the threads)
 from ocp.io import versions
 from ocp.threads import blas_threads, limit_threads
@@ -51,7 +51,8 @@ def test_limit_threads_changes_the_library_and_back():
 @pytest.mark.skipif(not OPENBLAS, reason="this CasADi build has no bundled OpenBLAS")
 def test_environment_override_in_a_fresh_process():
     code = ("import casadi, ctypes, glob, pathlib, ocp.io; "
-            "p = sorted(glob.glob(str(pathlib.Path(casadi.__file__).parent / 'libcasadi-tp-openblas.so*')))[0]; "
+            "p = sorted(glob.glob(str(pathlib.Path(casadi.__file__).parent / "
+            "'libcasadi-tp-openblas.so*')))[0]; "
             "print(ctypes.CDLL(p).openblas_get_num_threads(), ocp.io.versions()['blas_threads'])")
     env = {**os.environ, "OCP_BLAS_THREADS": "2"}
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)

@@ -7,9 +7,10 @@ of its own search, warm-started only by the neighbours solved before it in its c
    neighbours (both sides, across chunks; :func:`ocp.sweep.order.neighbours`), except the
    ones its own search was already warm-started from (:meth:`Improver.tried_in_chunk`: the
    same solve again), and a verified improvement by more than
-   :data:`~ocp.sweep.stages.IMPROVEMENT` (relative) is adopted. A pass uses the optima as they were at its start (so its points are
-   independent tasks, solved anywhere in any order), and the next pass re-solves only the
-   points next to one that improved; at most ``neighbour_passes`` passes;
+   :data:`~ocp.sweep.stages.IMPROVEMENT` (relative) is adopted. A pass uses the optima
+   as they were at its start (so its points are independent tasks, solved anywhere in any
+   order), and the next pass re-solves only the points next to one that improved; at most
+   ``neighbour_passes`` passes;
 2. **audit**: at the audited points (:attr:`~ocp.sweep.Sweep.audited`) an independent full
    search (computed beside the chunks) is compared with the point's optimum; where it is
    faster by more than the same margin a warning says so and its optimum is adopted,
