@@ -12,8 +12,8 @@ compete for the cores with their BLAS threads.
 
 :func:`limit_threads` (called when this module is imported, which ``import ocp`` does
 first) sets both to one thread: it sets the environment variables for libraries not
-loaded yet (``OPENBLAS_NUM_THREADS``, ``OMP_NUM_THREADS``) and calls ``openblas_set_num_threads`` / ``omp_set_num_threads`` in the
-libraries already loaded. A value the user set in the environment is kept
+loaded yet (``OPENBLAS_NUM_THREADS``, ``OMP_NUM_THREADS``) and calls
+``openblas_set_num_threads`` / ``omp_set_num_threads`` in the libraries already loaded. A value the user set in the environment is kept
 (``OCP_BLAS_THREADS`` overrides both), so ``OCP_BLAS_THREADS=2`` restores threading;
 :func:`blas_threads` reports what is in effect, and every result's provenance records it.
 """
