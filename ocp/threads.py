@@ -10,12 +10,13 @@ same machine gave the same wall time at half the CPU time (the problems here are
 for threads to pay), and two studies running side by side (``make run``'s lanes) no longer
 compete for the cores with their BLAS threads.
 
-:func:`limit_threads` (called when this module is imported, which ``import ocp`` does
-first) sets both to one thread: it sets the environment variables for libraries not
-loaded yet (``OPENBLAS_NUM_THREADS``, ``OMP_NUM_THREADS``) and calls
-``openblas_set_num_threads`` / ``omp_set_num_threads`` in the libraries already loaded. A value the user set in the environment is kept
-(``OCP_BLAS_THREADS`` overrides both), so ``OCP_BLAS_THREADS=2`` restores threading;
-:func:`blas_threads` reports what is in effect, and every result's provenance records it.
+:func:`limit_threads` (called when this module is imported, which ``import ocp`` does first)
+sets both to one thread: it sets the environment variables for libraries not loaded yet
+(``OPENBLAS_NUM_THREADS``, ``OMP_NUM_THREADS``) and calls ``openblas_set_num_threads`` /
+``omp_set_num_threads`` in the libraries already loaded. A value the user set in the
+environment is kept (``OCP_BLAS_THREADS`` overrides both), so ``OCP_BLAS_THREADS=2`` restores
+threading; :func:`blas_threads` reports what is in effect, and every result's provenance
+records it.
 """
 
 from __future__ import annotations
