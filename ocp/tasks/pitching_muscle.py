@@ -1,0 +1,234 @@
+"""The muscle-driven pitch of the pitching study: solved by the torque-driven pitch's recipe, seeded starts.
+
+One concept: solving and verifying the spatial pitch driven by
+:class:`~ocp.spatial.muscle_torque.MuscleTorque` (two Hill-type generators per rotation;
+activations as controls, or with ``activation="drive_smoothed"`` activation states and drives
+as controls) as :func:`ocp.tasks.pitching_study.solve_pitch` solves the torque-driven one:
+Radau degree :data:`~ocp.tasks.pitching_study.DEGREE`, the controls' jumps penalised
+(:data:`MUSCLE_SMOOTHING`), two stages on one mesh (the ranges of motion and the rate guard at
+the nodes, IPOPT :data:`MUSCLE_FIRST_IPOPT`; then, warm-started, on the whole of every state
+polynomial, ``interior="bernstein"``, IPOPT :data:`~ocp.tasks.pitching_study.REFINE_IPOPT`),
+verified by :func:`~ocp.tasks.pitching_study.pitch_status` (the same tolerances).
+
+:func:`solve_muscle_pitch` runs ``starts`` starts on one built pair of NLPs: start 0 from the
+default guess, start ``k >= 1`` from the default guess of a perturbed release posture (the
+tracked proximal-to-distal guess of :func:`ocp.spatial.pitch_guess.tracked_guess` towards
+``release_guess + sigma z``, ``z`` standard normal from the ``k``-th independent stream of
+``numpy.random.SeedSequence(seed).spawn``), and returns the best verified optimum (the
+largest collocated release velocity among the verified ones; when none verifies, the largest
+overall, reported unverified) with every start's outcome (:class:`MuscleStart`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ocp.errors import FieldError
+from ocp.spatial.muscle_torque import ACTIVATIONS, MuscleTorque
+from ocp.spatial.pitch import SpatialPitch
+from ocp.spatial.pitch_nlp import lagrange_basis
+from ocp.spatial.pitch_problem import PitchProblem
+from ocp.tasks.pitching_study import DEFAULT_N, DEGREE, REFINE_IPOPT, pitch_status
+
+__all__ = ["MUSCLE_SMOOTHING", "MUSCLE_FIRST_IPOPT", "MUSCLE_SEED", "RELEASE_SIGMA", "MuscleStart", "MuscleRun",
+           "MusclePitch", "mesh_guess", "perturbed_guess", "solve_muscle_pitch"]
+
+#: Weight of the control smoothing of the muscle-driven pitch (units of 10 m/s on the squared
+#: jumps of the activations, or the drives, between consecutive intervals; docs/pitching_validation.md,
+#: "The muscle-driven pitch", the measurements).
+MUSCLE_SMOOTHING = 1e-3
+#: IPOPT settings of the first stage (its optimum only warm-starts the second).
+MUSCLE_FIRST_IPOPT = {"tol": 1e-4}
+#: Seed of the starts' streams (start k >= 1 draws from the k-th spawned stream).
+MUSCLE_SEED = 20
+#: Standard deviation of a perturbed start's release posture, rad (about 9 deg per coordinate).
+RELEASE_SIGMA = 0.15
+
+
+@dataclass(frozen=True)
+class MuscleStart:
+    """One start's outcome: ``start`` (0: the default guess), ``seed`` (its stream's spawn key,
+    None for start 0), the two stages' IPOPT status and iterations, the start's wall and CPU
+    time (guess, both stages and the re-simulation, s), the collocated and re-simulated
+    release velocities (m/s), ``verified`` and ``why`` (:func:`pitch_status`)."""
+
+    start: int
+    seed: tuple | None
+    first_status: str
+    first_iterations: int
+    status: str
+    iterations: int
+    wall_s: float
+    cpu_s: float
+    release_velocity: float
+    resimulated_velocity: float
+    verified: bool
+    why: str
+
+    def as_dict(self) -> dict:
+        """The record as a dict (for summary.json)."""
+        d = dict(self.__dict__)
+        d["seed"] = None if self.seed is None else list(self.seed)
+        return d
+
+
+@dataclass(frozen=True)
+class MuscleRun:
+    """The muscle-driven pitch's best start (``result``, verified by ``result.check``), its
+    first stage, the problem, mesh, activation form, the NLPs' build time (s) and size, and
+    every start's :class:`MuscleStart` (``best``: the index of the one returned)."""
+
+    result: object
+    first_stage: object
+    problem: PitchProblem
+    N: int
+    activation: str | None
+    build_time: float
+    n_variables: int
+    n_constraints: int
+    starts: tuple
+    best: int
+
+    @property
+    def verified(self) -> bool:
+        """The returned start's verification."""
+        return self.starts[self.best].verified
+
+
+class MusclePitch:
+    """The two NLPs of the muscle-driven pitch on one mesh, built once, solved from any guess.
+
+    Parameters
+    ----------
+    chain : SpatialChain, optional
+        Default ``PitchProblem().chain``.
+    N : int
+        Control intervals (>= 2).
+    activation : {None, "drive_smoothed"}
+        :class:`~ocp.spatial.muscle_torque.MuscleTorque`'s activation form.
+    degree : int
+        Radau degree.
+    smoothing : float
+        Control-smoothing weight (>= 0), both stages.
+    first_ipopt, refine_ipopt : dict, optional
+        IPOPT options of the two stages (default :data:`MUSCLE_FIRST_IPOPT`,
+        :data:`~ocp.tasks.pitching_study.REFINE_IPOPT`).
+    """
+
+    def __init__(self, chain=None, N: int = DEFAULT_N, activation: str | None = None, degree: int = DEGREE,
+                 smoothing: float = MUSCLE_SMOOTHING, first_ipopt: dict | None = None,
+                 refine_ipopt: dict | None = None):
+        if activation not in ACTIVATIONS:
+            raise FieldError("activation", f"activation must be one of {list(ACTIVATIONS)}, got {activation!r}")
+        chain = PitchProblem().chain if chain is None else chain
+        t0 = time.perf_counter()
+        self.torque, self.activation = MuscleTorque(activation=activation), activation
+        self.first = SpatialPitch(chain, N=N, degree=degree, smoothing=smoothing, torque=self.torque,
+                                  ipopt=MUSCLE_FIRST_IPOPT if first_ipopt is None else first_ipopt)
+        self.nlp = SpatialPitch(chain, N=N, degree=degree, smoothing=smoothing, torque=self.torque,
+                                interior="bernstein", ipopt=REFINE_IPOPT if refine_ipopt is None else refine_ipopt)
+        self.build_time = time.perf_counter() - t0
+        self.N = self.nlp.N
+
+    def solve(self, prob: PitchProblem, guess=None, per_interval: int = 20):
+        """Both stages from ``guess`` (default: the second NLP's default guess for ``prob``),
+        the second's optimum verified. Returns ``(first, result, wall_s, cpu_s)``."""
+        c0, t0 = time.process_time(), time.perf_counter()
+        w0 = self.nlp.default_guess(prob) if guess is None else guess
+        first = self.first.solve(prob, guess=w0, verify=False)
+        res = self.nlp.solve(prob, guess=first.w, per_interval=per_interval)
+        return first, res, time.perf_counter() - t0, time.process_time() - c0
+
+
+def mesh_guess(coarse: SpatialPitch, w, fine: SpatialPitch) -> np.ndarray:
+    """The variables ``w`` of the NLP ``coarse`` carried to the mesh of ``fine`` (the same
+    chain and torque model): the same release time, each fine interval's controls those of
+    the coarse interval holding its midpoint, and the node states (with any actuator states)
+    the coarse interval polynomials' values at the fine node times (Lagrange interpolation
+    through each coarse interval's ``d + 1`` nodes)."""
+    w = np.asarray(w, float).ravel()
+    if w.shape != (coarse.n_w,):
+        raise FieldError("w", f"w must have {coarse.n_w} entries (the coarse NLP's variables), got {w.shape}")
+    if (coarse.nu, coarse.nx) != (fine.nu, fine.nx):
+        raise FieldError("fine", "fine: another torque model or chain than the coarse NLP's")
+    T, Nc, dc = float(w[0]), coarse.N, coarse.degree
+    U = w[1:1 + coarse.nu * Nc].reshape(Nc, coarse.nu)
+    X = w[1 + coarse.nu * Nc:].reshape(Nc * dc + 1, coarse.nx)
+    mid = (np.arange(fine.N) + 0.5) / fine.N
+    Uf = U[np.minimum((mid * Nc).astype(int), Nc - 1)]
+    s = fine.node_times(T) / T * Nc  # the fine nodes in coarse-interval units
+    k = np.minimum(np.floor(s).astype(int), Nc - 1)
+    L = lagrange_basis(coarse.tau_nodes, s - k)  # (K_fine, dc + 1)
+    rows = k[:, None] * dc + np.arange(dc + 1)[None, :]
+    Xf = np.einsum("mr,mrj->mj", L, X[rows])
+    return np.concatenate([[T], Uf.ravel(), Xf.ravel()])
+
+
+def perturbed_guess(pitch: SpatialPitch, prob: PitchProblem, rng, sigma: float = RELEASE_SIGMA) -> np.ndarray:
+    """The default guess of ``pitch`` towards a perturbed release posture: ``prob``'s
+    ``release_guess + sigma z`` (rad, ``z`` standard normal from ``rng``, clipped to the
+    ranges of motion by :class:`PitchProblem`), tracked under the problem's bounds."""
+    if not (np.isfinite(sigma) and sigma >= 0):
+        raise FieldError("sigma", f"sigma must be >= 0 (rad), got {sigma!r}")
+    posture = prob.release_guess + sigma * rng.standard_normal(prob.chain.nq)
+    return pitch.default_guess(prob.replace(release_guess=posture))
+
+
+def solve_muscle_pitch(N: int = DEFAULT_N, problem: PitchProblem | None = None, activation: str | None = None,
+                       starts: int = 1, seed: int = MUSCLE_SEED, sigma: float = RELEASE_SIGMA,
+                       per_interval: int = 20, log=None, **options) -> MuscleRun:
+    """Solve the muscle-driven pitch from ``starts`` seeded starts and return the best verified.
+
+    Parameters
+    ----------
+    N : int
+        Control intervals.
+    problem : PitchProblem, optional
+        Default ``PitchProblem()``: the generators' strengths from its ``tau_bounds``.
+    activation : {None, "drive_smoothed"}
+        The activation form (:class:`~ocp.spatial.muscle_torque.MuscleTorque`).
+    starts : int
+        Number of starts (>= 1): the default guess, then ``starts - 1`` perturbed ones
+        (:func:`perturbed_guess`, streams ``SeedSequence(seed).spawn(starts - 1)``).
+    seed : int
+        The streams' seed.
+    sigma : float, rad
+        The perturbed starts' release-posture standard deviation.
+    per_interval : int
+        Output points per interval of the re-simulation.
+    log : callable, optional
+        Called with one line per start.
+    **options
+        :class:`MusclePitch`'s ``degree``, ``smoothing``, ``first_ipopt``, ``refine_ipopt``.
+
+    Returns
+    -------
+    MuscleRun
+    """
+    if isinstance(starts, bool) or not isinstance(starts, (int, np.integer)) or starts < 1:
+        raise FieldError("starts", f"starts must be an integer >= 1, got {starts!r}")
+    prob = PitchProblem() if problem is None else problem
+    mp = MusclePitch(prob.chain, N=N, activation=activation, **options)
+    streams = np.random.SeedSequence(seed).spawn(int(starts) - 1)
+    records, solved = [], []
+    for k in range(int(starts)):
+        guess = None if k == 0 else perturbed_guess(mp.nlp, prob, np.random.default_rng(streams[k - 1]), sigma)
+        first, res, wall, cpu = mp.solve(prob, guess, per_interval)
+        ok, why = pitch_status(res)
+        rec = MuscleStart(k, None if k == 0 else tuple(streams[k - 1].spawn_key), first.status, first.iterations,
+                          res.status, res.iterations, wall, cpu, res.release_velocity, res.check.release_velocity,
+                          ok, why)
+        records.append(rec)
+        solved.append((first, res))
+        if log is not None:
+            log(f"muscle-driven pitch ({activation or 'activations as controls'}), start {k}: "
+                f"{first.iterations} + {res.iterations} iterations, {wall:.1f} s wall / {cpu:.1f} s CPU, "
+                f"{res.release_velocity:.3f} m/s collocated, {res.check.release_velocity:.3f} re-simulated: {why}")
+    ranked = [k for k in range(len(records)) if records[k].verified] or list(range(len(records)))
+    best = max(ranked, key=lambda k: records[k].release_velocity)
+    nlp = mp.nlp
+    return MuscleRun(solved[best][1], solved[best][0], prob, mp.N, activation, mp.build_time, nlp.n_w,
+                     nlp.n_g + nlp.n_interior, tuple(records), best)
