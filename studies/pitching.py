@@ -13,7 +13,12 @@ of freedom buy. Library: ``ocp.tasks.pitching_study``, ``pitching_report``,
 
 Usage::
 
-    python studies/pitching.py [--out DIR] [--quick] [--N N]
+    python studies/pitching.py [--out DIR] [--quick] [--N N] [--muscle-starts K | --no-muscle]
+
+Beside the torque-driven pitch the muscle-driven one (``ocp.tasks.pitching_muscle``: two
+Hill-type generators per rotation, activations as controls, the same two-stage recipe) from
+``--muscle-starts`` seeded starts (default 1: the default guess), its column ``muscle_pitch``
+in the comparison and its section in the report.
 
 Outputs (atomically, in ``--out``, default ``results/pitching/``, or
 ``results/quick/pitching/`` with ``--quick``): ``report.md``, ``comparison.csv``,
@@ -50,6 +55,7 @@ from ocp.io import (
 from ocp.spatial.joint_power import spatial_joint_power
 from ocp.spatial.pitch_problem import COORDINATES
 from ocp.tasks import pitching_figures as pfig
+from ocp.tasks import pitching_muscle as pm
 from ocp.tasks import pitching_report as pr
 from ocp.tasks import pitching_study as ps
 from ocp.tasks.pitching_data import load_provenance
@@ -74,7 +80,13 @@ def main(argv=None) -> int:
                     help=f"coarse meshes (pitch N = {ps.QUICK_N}): a smoke test, its numbers are not results")
     ap.add_argument("--N", type=int, default=None,
                     help=f"control intervals of the pitch (default {ps.DEFAULT_N}; --quick {ps.QUICK_N})")
+    ap.add_argument("--muscle-starts", type=int, default=1,
+                    help="starts of the muscle-driven pitch (default 1: its default guess; more: seeded "
+                         "perturbed guesses, the best verified reported)")
+    ap.add_argument("--no-muscle", action="store_true", help="skip the muscle-driven pitch")
     args = ap.parse_args(argv)
+    if args.muscle_starts < 1:
+        ap.error("--muscle-starts must be >= 1")
     cfg = dict(DEFAULTS["quick" if args.quick else "full"])
     if args.N is not None:
         if args.N < 2:
@@ -105,12 +117,22 @@ def main(argv=None) -> int:
     log(f"arm only (trunk fixed), N = {arm.N}: built in {arm.build_time:.1f} s, {arm.result.status} in "
         f"{arm.result.solve_time:.1f} s; {arm.result.check.release_velocity:.3f} m/s re-simulated: "
         f"{arm_status[1]}")
+    muscle, muscle_wall = None, 0.0
+    if not args.no_muscle:
+        t_m = time.perf_counter()
+        muscle = pm.solve_muscle_pitch(cfg["N"], problem=run.problem, starts=args.muscle_starts,
+                                       per_interval=cfg["per_interval"], log=log)
+        muscle_wall = time.perf_counter() - t_m
+        log(f"muscle-driven pitch, N = {muscle.N}: best start {muscle.best} of {len(muscle.starts)}, "
+            f"{muscle.result.check.release_velocity:.3f} m/s re-simulated: {muscle.starts[muscle.best].why} "
+            f"({muscle_wall:.1f} s)")
     t_planar = time.perf_counter()
     case, planar = ps.solve_planar(cfg["planar_N"], cfg["planar_max_N"])
     planar_wall = time.perf_counter() - t_planar
     log(f"planar arm: {planar.status}, {planar.speed_final:.3f} m/s in {planar_wall:.1f} s")
     table = ps.comparison_table(ps.pitch_quantities(res), ps.planar_quantities(planar),
-                                ps.pitch_quantities(arm.result))
+                                ps.pitch_quantities(arm.result),
+                                None if muscle is None else ps.pitch_quantities(muscle.result))
     traj = res.check.trajectory
     names = traj.chain.coordinate_names
     tdf = pd.DataFrame({"t": traj.t, **{f"q_{n}": traj.q[:, i] for i, n in enumerate(names)},
@@ -132,7 +154,7 @@ def main(argv=None) -> int:
         tm.add("figure_wall_time_s", draw_figures(figs, tmp, dpi=50 if args.quick else 90, workers=1))
         posture = ps.release_posture(res, run.problem)
         write_report(tmp / "report.md", table, run, planar, status, cfg, args.quick, arm=arm,
-                     arm_status=arm_status, posture=posture)
+                     arm_status=arm_status, posture=posture, muscle=muscle)
         prob = run.problem
         write_json(tmp / "summary.json", {
             "study": STUDY, "quick": args.quick, "settings": cfg,
@@ -176,15 +198,37 @@ def main(argv=None) -> int:
                          "rate_violation_rad_s": arm.result.check.rate_violation,
                          "verified": arm_status[0], "verification": arm_status[1],
                          "solve_time_s": arm.result.solve_time, "build_time_s": arm.build_time},
+            "muscle_pitch": None if muscle is None else {
+                "torque_model": "ocp.spatial.muscle_torque.MuscleTorque() (activations as controls)",
+                "N": muscle.N, "degree": ps.DEGREE, "smoothing": pm.MUSCLE_SMOOTHING,
+                "first_ipopt": pm.MUSCLE_FIRST_IPOPT, "interior_bounds": "bernstein",
+                "seed": pm.MUSCLE_SEED, "release_sigma_rad": pm.RELEASE_SIGMA,
+                "n_variables": muscle.n_variables, "n_constraints": muscle.n_constraints,
+                "best_start": muscle.best,
+                "starts": [{k: v for k, v in r.as_dict().items() if k not in ("wall_s", "cpu_s")}
+                           for r in muscle.starts],
+                "release_time_s": muscle.result.T,
+                "release_velocity_collocated_m_s": muscle.result.release_velocity,
+                "release_velocity_resimulated_m_s": muscle.result.check.release_velocity,
+                "relative_difference": muscle.result.check.relative_difference,
+                "rom_violation_rad": muscle.result.check.rom_violation,
+                "rate_violation_rad_s": muscle.result.check.rate_violation,
+                "verified": muscle.verified, "verification": muscle.starts[muscle.best].why,
+                "build_time_s": muscle.build_time},
             "planar_arm": {"case": case.group, "actuators": "ideal (isometric strengths)",
                            "status": planar.status, "message": planar.message,
                            "verification": planar.verification, "problem": case.problems["ideal"].to_dict()},
             "physical": {col: {"physical": not pr.beyond_data(table, col),
                                "beyond_fastest_pitch": pr.beyond_data(table, col)}
-                         for col in ("model_pitch", "arm_only", "planar_arm")},
+                         for col in ("model_pitch", "muscle_pitch", "arm_only", "planar_arm")
+                         if col != "muscle_pitch" or muscle is not None},
             "versions": versions(),
         }, digits=RESULT_DIGITS, timings=tm)
         tm.add("planar_wall_time_s", planar_wall)
+        tm.add("muscle_wall_time_s", muscle_wall)
+        if muscle is not None:  # each start's guess, two stages and re-simulation, s
+            tm.add("muscle_starts_wall_s", [r.wall_s for r in muscle.starts])
+            tm.add("muscle_starts_cpu_s", [r.cpu_s for r in muscle.starts])
         tm.add("wall_time_s", time.perf_counter() - t0)
         tm.write()
     log(f"wrote {out} in {time.perf_counter() - t0:.1f} s")

@@ -34,7 +34,7 @@ from ocp.spatial.pitch_problem import PitchProblem
 from ocp.tasks.pitching_study import DEFAULT_N, DEGREE, REFINE_IPOPT, pitch_status
 
 __all__ = ["MUSCLE_SMOOTHING", "MUSCLE_FIRST_IPOPT", "MUSCLE_SEED", "RELEASE_SIGMA", "MuscleStart", "MuscleRun",
-           "MusclePitch", "mesh_guess", "perturbed_guess", "solve_muscle_pitch"]
+           "MusclePitch", "best_start", "mesh_guess", "perturbed_guess", "solve_muscle_pitch"]
 
 #: Weight of the control smoothing of the muscle-driven pitch (units of 10 m/s on the squared
 #: jumps of the activations, or the drives, between consecutive intervals; docs/pitching_validation.md,
@@ -129,7 +129,8 @@ class MusclePitch:
         self.first = SpatialPitch(chain, N=N, degree=degree, smoothing=smoothing, torque=self.torque,
                                   ipopt=MUSCLE_FIRST_IPOPT if first_ipopt is None else first_ipopt)
         self.nlp = SpatialPitch(chain, N=N, degree=degree, smoothing=smoothing, torque=self.torque,
-                                interior="bernstein", ipopt=REFINE_IPOPT if refine_ipopt is None else refine_ipopt)
+                                interior="bernstein",
+                                ipopt=REFINE_IPOPT if refine_ipopt is None else refine_ipopt)
         self.build_time = time.perf_counter() - t0
         self.N = self.nlp.N
 
@@ -141,6 +142,15 @@ class MusclePitch:
         first = self.first.solve(prob, guess=w0, verify=False)
         res = self.nlp.solve(prob, guess=first.w, per_interval=per_interval)
         return first, res, time.perf_counter() - t0, time.process_time() - c0
+
+
+def best_start(records) -> int:
+    """The index of the best start: the largest collocated release velocity among the verified
+    :class:`MuscleStart` records, or among all of them when none is verified."""
+    if not records:
+        raise FieldError("records", "records: no start to choose from")
+    ranked = [k for k, r in enumerate(records) if r.verified] or list(range(len(records)))
+    return max(ranked, key=lambda k: records[k].release_velocity)
 
 
 def mesh_guess(coarse: SpatialPitch, w, fine: SpatialPitch) -> np.ndarray:
@@ -218,17 +228,17 @@ def solve_muscle_pitch(N: int = DEFAULT_N, problem: PitchProblem | None = None, 
         guess = None if k == 0 else perturbed_guess(mp.nlp, prob, np.random.default_rng(streams[k - 1]), sigma)
         first, res, wall, cpu = mp.solve(prob, guess, per_interval)
         ok, why = pitch_status(res)
-        rec = MuscleStart(k, None if k == 0 else tuple(streams[k - 1].spawn_key), first.status, first.iterations,
-                          res.status, res.iterations, wall, cpu, res.release_velocity, res.check.release_velocity,
-                          ok, why)
+        key = None if k == 0 else tuple(streams[k - 1].spawn_key)
+        rec = MuscleStart(k, key, first.status, first.iterations, res.status, res.iterations, wall, cpu,
+                          res.release_velocity, res.check.release_velocity, ok, why)
         records.append(rec)
         solved.append((first, res))
         if log is not None:
             log(f"muscle-driven pitch ({activation or 'activations as controls'}), start {k}: "
                 f"{first.iterations} + {res.iterations} iterations, {wall:.1f} s wall / {cpu:.1f} s CPU, "
-                f"{res.release_velocity:.3f} m/s collocated, {res.check.release_velocity:.3f} re-simulated: {why}")
-    ranked = [k for k in range(len(records)) if records[k].verified] or list(range(len(records)))
-    best = max(ranked, key=lambda k: records[k].release_velocity)
+                f"{res.release_velocity:.3f} m/s collocated, {res.check.release_velocity:.3f} re-simulated: "
+                f"{why}")
+    best = best_start(records)
     nlp = mp.nlp
     return MuscleRun(solved[best][1], solved[best][0], prob, mp.N, activation, mp.build_time, nlp.n_w,
                      nlp.n_g + nlp.n_interior, tuple(records), best)

@@ -13,8 +13,8 @@ from ocp.tasks.pitching_study import DEGREE, LICENCE_LINE, RATE_TOL, REL_TOL, RO
 
 __all__ = ["fmt", "comparison_markdown", "write_report", "beyond_data", "physical_lines"]
 
-COLUMNS = ("quantity", "unit", "model_pitch", "arm_only", "planar_arm", "data_q1", "data_median", "data_q3",
-           "data_max", "data_column")
+COLUMNS = ("quantity", "unit", "model_pitch", "muscle_pitch", "arm_only", "planar_arm", "data_q1",
+           "data_median", "data_q3", "data_max", "data_column")
 
 #: The units of the quantities whose model values beyond the fastest measured pitch make a
 #: model non-physical: the ball speed and the peak angular velocities (the energies follow).
@@ -37,8 +37,10 @@ def physical_lines(table) -> list[str]:
     """One line per model: physical, or **NON-PHYSICAL** with the speeds and rates beyond
     every measured pitch (:func:`beyond_data`)."""
     lines = []
-    for col, name in (("model_pitch", "Pitch"), ("arm_only", "Spatial arm with the trunk fixed"),
-                      ("planar_arm", "Planar arm")):
+    for col, name in (("model_pitch", "Pitch"), ("muscle_pitch", "Muscle-driven pitch"),
+                      ("arm_only", "Spatial arm with the trunk fixed"), ("planar_arm", "Planar arm")):
+        if col not in table or not np.isfinite(table[col].astype(float)).any():
+            continue  # not run
         over = beyond_data(table, col)
         lines.append(f"* {name}: " + ("**NON-PHYSICAL**: beyond the fastest of the 411 measured pitches in "
                                       + "; ".join(over) if over else
@@ -129,8 +131,63 @@ def _posture_lines(posture) -> list[str]:
             "(docs/spatial_strengths.md gives each range's source or marks it assumed), not by the model."]
 
 
+def _muscle_lines(t, muscle) -> list[str]:
+    """The muscle-driven pitch's section: how it was solved, every start, its verification,
+    and its numbers beside the torque-driven pitch's (all from the comparison table)."""
+    if muscle is None:
+        return ["## The muscle-driven pitch", "", "Not run (`--no-muscle`).", ""]
+    res, c, best = muscle.result, muscle.result.check, muscle.starts[muscle.best]
+    ok = best.verified
+    lab = "" if ok else " (UNVERIFIED)"
+    form = ("activations as controls, no activation dynamics" if muscle.activation is None else
+            f"activation dynamics ({muscle.activation}), drives as controls")
+    L = ["## The muscle-driven pitch", "",
+         "The same pitcher, bounds of motion, start and objective, the joint torques from two Hill-type "
+         "generators per rotation (`ocp.spatial.muscle_torque.MuscleTorque`: peak isometric torque = the "
+         "torque-driven pitch's bound in that direction, torque-velocity and torque-angle factors of the "
+         f"sourced table, docs/spatial_strengths.md; {form}), solved by the same recipe "
+         f"(`ocp.tasks.pitching_muscle.solve_muscle_pitch`: Radau-{DEGREE}, the controls' jumps penalised, "
+         f"the two stages) at N = {muscle.N} ({muscle.n_variables} variables, {muscle.n_constraints} "
+         f"constraints), from {len(muscle.starts)} start(s) (start 0 the default guess, the others the default "
+         "guess towards a seeded perturbed release posture); the best verified start is reported:", ""]
+    for r in muscle.starts:
+        L.append(f"* start {r.start}{' (reported)' if r.start == best.start else ''}: {r.first_status} after "
+                 f"{r.first_iterations} iterations, then {r.status} after {r.iterations}; "
+                 f"{fmt(r.release_velocity)} m/s collocated, {fmt(r.resimulated_velocity)} m/s re-simulated: "
+                 f"{'verified' if r.verified else 'NOT VERIFIED (' + r.why + ')'}.")
+    L += ["", f"* Muscle-driven pitch: **{'verified' if ok else 'NOT VERIFIED'}**: {best.why}. Release at "
+          f"{fmt(res.T)} s; relative difference {fmt(c.relative_difference)}, beyond the ranges "
+          f"{fmt(c.rom_violation)} rad, beyond the rate guard {fmt(c.rate_violation)} rad/s.", ""]
+    if not ok:
+        L += ["**Every number of the muscle-driven pitch is UNVERIFIED.**", ""]
+
+    def both(q, unit):
+        return (f"muscle-driven {fmt(t.loc[q, 'muscle_pitch'])} {unit}{lab}, torque-driven "
+                f"{fmt(t.loc[q, 'model_pitch'])} {unit}, data median {fmt(t.loc[q, 'data_median'])} {unit}")
+
+    order = "yes" if t.loc["proximal_to_distal", "muscle_pitch"] == 1 else "no"
+    L += [f"* Ball speed: {both('ball_speed', 'm/s')}.",
+          *[f"* Peak {name} rate: {both(f'peak_{key}_velocity', 'rad/s')}." for key, name in (
+              ("pelvis_rotation", "pelvis rotation"), ("torso_rotation", "torso rotation"),
+              ("elbow_extension", "elbow extension"),
+              ("shoulder_internal_rotation", "shoulder internal rotation"))],
+          "* Order of the peaks (muscle-driven): pelvis "
+          f"{fmt(t.loc['time_peak_pelvis_rotation', 'muscle_pitch'])} s, torso "
+          f"{fmt(t.loc['time_peak_torso_rotation', 'muscle_pitch'])} s, shoulder internal rotation "
+          f"{fmt(t.loc['time_peak_shoulder_internal_rotation', 'muscle_pitch'])} s, elbow extension "
+          f"{fmt(t.loc['time_peak_elbow_extension', 'muscle_pitch'])} s: proximal to distal {order}.",
+          *[f"* {name}: {both(q, 'J')}." for q, name in (
+              ("elbow_transfer", "Elbow transfer (net)"), ("elbow_generation", "Elbow generation"),
+              ("shoulder_transfer", "Shoulder transfer (net)"),
+              ("shoulder_generation", "Shoulder generation"))],
+          "* The generators' torque falls with the joint's shortening speed (zero at its maximal speed) and "
+          "with the angle where the table has a torque-angle curve: the speeds the ideal torques reach "
+          "cost torque here.", ""]
+    return L
+
+
 def write_report(path, table, run, planar, status, settings: dict, quick: bool, arm=None,
-                 arm_status=(False, "not run"), posture: dict | None = None) -> None:
+                 arm_status=(False, "not run"), posture: dict | None = None, muscle=None) -> None:
     """Write ``report.md``.
 
     Parameters
@@ -152,6 +209,8 @@ def write_report(path, table, run, planar, status, settings: dict, quick: bool, 
         Its verification.
     posture : dict, optional
         :func:`ocp.tasks.pitching_study.release_posture` of the pitch.
+    muscle : MuscleRun, optional
+        The muscle-driven pitch (:func:`ocp.tasks.pitching_muscle.solve_muscle_pitch`); None: not run.
     """
     res, c = run.result, run.result.check
     verified, why = status
@@ -279,6 +338,7 @@ def write_report(path, table, run, planar, status, settings: dict, quick: bool, 
           "systems); the model's are its own rotation sequence; the trunk's vertical angular velocity stands "
           "for "
           "the torso rotation velocity.", "",
+          *_muscle_lines(t, muscle),
           "## What each added degree of freedom buys", ""]
     L += _ladder(t, label, arm_status)
     L += ["## Files", "",

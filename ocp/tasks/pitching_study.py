@@ -369,11 +369,13 @@ ROWS = (
 )
 
 
-def comparison_table(pitch: dict, planar: dict, arm: dict | None = None) -> pd.DataFrame:
+def comparison_table(pitch: dict, planar: dict, arm: dict | None = None,
+                     muscle: dict | None = None) -> pd.DataFrame:
     """Model (pitch, planar arm) beside the data's quartiles, one row per :data:`ROWS` entry.
 
-    Columns: ``quantity, unit, model_pitch, arm_only`` (the pitch with the trunk fixed, NaN
-    when not run), ``planar_arm, data_q1, data_median, data_q3, data_min, data_max`` (the
+    Columns: ``quantity, unit, model_pitch, muscle_pitch`` (the muscle-driven pitch,
+    :mod:`ocp.tasks.pitching_muscle`, NaN when not run), ``arm_only`` (the pitch with the trunk
+    fixed, NaN when not run), ``planar_arm, data_q1, data_median, data_q3, data_min, data_max`` (the
     slowest and fastest of the measured pitches), ``data_column`` (``pitching_summary.csv``
     quantity and the source's column),
     ``data_licence``, ``definition``. Data cells are NaN where the summary has no such
@@ -383,7 +385,8 @@ def comparison_table(pitch: dict, planar: dict, arm: dict | None = None) -> pd.D
     rows = []
     for key, unit, data_key, meaning in ROWS:
         row = {"quantity": key, "unit": unit, "model_pitch": pitch.get(key, np.nan),
-               "arm_only": (arm or {}).get(key, np.nan), "planar_arm": planar.get(key, np.nan),
+               "muscle_pitch": (muscle or {}).get(key, np.nan), "arm_only": (arm or {}).get(key, np.nan),
+               "planar_arm": planar.get(key, np.nan),
                "data_q1": np.nan, "data_median": np.nan, "data_q3": np.nan, "data_min": np.nan,
                "data_max": np.nan, "data_column": "", "data_licence": "", "definition": meaning}
         if data_key is not None:
