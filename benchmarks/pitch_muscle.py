@@ -1,31 +1,31 @@
 """Benchmark: the torque-driven and the muscle-driven spatial pitch, side by side in one process.
 
-Both are :class:`ocp.spatial.pitch.SpatialPitch` on the default :class:`~ocp.spatial.pitch_problem.
-PitchProblem` (the data's median pitcher, 9 rotations, the sourced strengths), at the study's
-mesh (``N = 40``, Radau degree 3, free release time), solved from their default guess and
-verified by re-simulation (:func:`ocp.tasks.pitching_study.pitch_status`: the release velocity
-within 1 %, the ranges of motion and the rate guard on the dense grid):
+Both on the default :class:`~ocp.spatial.pitch_problem.PitchProblem` (the data's median
+pitcher, 9 rotations, the sourced strengths) at the study's mesh (``N = 40``, free release
+time), each by its study recipe, from its default guess, verified by re-simulation
+(:func:`ocp.tasks.pitching_study.pitch_status`: IPOPT converged, the release velocity within
+1 %, the ranges of motion to 0.005 rad and the rate guard to 1 rad/s on the dense grid):
 
-* torque-driven: :class:`~ocp.spatial.torque.IdealTorque`, ``|tau_i| <= tau_max_i``;
-* muscle-driven: :class:`~ocp.spatial.muscle_torque.MuscleTorque`, two Hill-type generators
-  per rotation driven by activations in [0, 1] (torque-velocity, torque-angle; no activation
-  dynamics), re-simulated with the torque evaluated inside the ODE;
-* muscle-driven with activation dynamics: ``MuscleTorque(activation="drive_smoothed")``, the
-  activations node states (the drive form of the smoothed first-order dynamics, the strength
-  table's time constants), the drives in [0, 1] the controls; the re-simulation integrates the
-  activations too.
+* torque-driven: :func:`ocp.tasks.pitching_study.solve_pitch` (ideal torques, degree 4,
+  smoothing, two stages: bounds at the nodes, then on the whole motion);
+* muscle-driven: :func:`ocp.tasks.pitching_muscle.solve_muscle_pitch` (``MuscleTorque()``, two
+  Hill-type generators per rotation, activations as controls; the same two stages with the
+  muscle recipe's degree and smoothing) from ``STARTS`` seeded starts (start 0 the default
+  guess);
+* muscle-driven with activation dynamics (``activation="drive_smoothed"``): the same recipe from
+  its default guess, then warm-started from the activations-as-controls optimum
+  (:func:`ocp.spatial.pitch_guess.guess_from_stateless`).
 
-Prints, per model, the build time, the default guess's time, the solve's wall and CPU time
-(IPOPT from that guess), the iterations, the collocated and re-simulated release velocities
-and the verification; then, beside them, the planar three-segment arm driven by activations
-(``default_arm_actuators(segments=3, activation="direct")``, N = 50, unverified, as in
-benchmarks/actuated.py) and with activation dynamics (``activation="drive_smoothed"``); the
-last line is ``ratio muscle/torque = X`` (of the pitch solves'
-wall times). Issue 20's target: the muscle-driven
-pitch solves from its default guess in under 30 s.
-Run: ``.venv/bin/python benchmarks/pitch_muscle.py [N]``
+Prints, per model and start, the iterations of both stages, the wall and CPU time (guess, both
+stages and the re-simulation; ``time.process_time``), the collocated and re-simulated release
+velocities and the verification; then the planar three-segment arm driven by activations and
+with activation dynamics (N = 50, unverified, as in benchmarks/actuated.py); the ratios of the
+wall times; the last line is issue 20's target: the muscle-driven pitch verified at N = 40 in
+under 30 s of wall time from its default guess (start 0).
+Run: ``.venv/bin/python benchmarks/pitch_muscle.py [N] [STARTS]``
 """
 
+import os
 import sys
 import time
 from pathlib import Path
@@ -40,69 +40,74 @@ from ocp.actuators import default_arm_actuators  # noqa: E402
 from ocp.model import de_leva_arm, human_rom  # noqa: E402
 from ocp.optimal.problem import StrikeProblem  # noqa: E402
 from ocp.optimal.strike import StrikeOCP  # noqa: E402
-from ocp.spatial.muscle_torque import MuscleTorque  # noqa: E402
-from ocp.spatial.pitch import SpatialPitch  # noqa: E402
+from ocp.spatial.pitch_guess import guess_from_stateless  # noqa: E402
 from ocp.spatial.pitch_problem import PitchProblem  # noqa: E402
-from ocp.spatial.torque import IdealTorque  # noqa: E402
-from ocp.tasks.pitching_study import pitch_status  # noqa: E402
+from ocp.tasks import pitching_muscle as pm  # noqa: E402
+from ocp.tasks import pitching_study as ps  # noqa: E402
 
-TARGET = 30.0  # s, the muscle-driven solve (issue 20)
+TARGET = 30.0  # s, the muscle-driven solve from its default guess, verified (issue 20)
 N = int(sys.argv[1]) if len(sys.argv) > 1 else 40
+STARTS = int(sys.argv[2]) if len(sys.argv) > 2 else 3
 
 prob = PitchProblem()
-walls = {}
-LABELS = {"torque": "torque-driven pitch", "muscle": "muscle-driven pitch",
-          "activation": "muscle-driven pitch with activation dynamics"}
-for name, model in (("torque", IdealTorque()), ("muscle", MuscleTorque()),
-                    ("activation", MuscleTorque(activation="drive_smoothed"))):
-    t0 = time.perf_counter()
-    pitch = SpatialPitch(prob.chain, N=N, torque=model)
-    build = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    w0 = pitch.default_guess(prob)
-    guess = time.perf_counter() - t0
-    c0, t0 = time.process_time(), time.perf_counter()
-    r = pitch.solve(prob, guess=w0, verify=False)
-    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-    t0 = time.perf_counter()
-    r = type(r)(**{**r.__dict__, "check": pitch.verify(prob, r, per_interval=20)})
-    vt = time.perf_counter() - t0
-    ok, why = pitch_status(r)
-    walls[name] = wall
-    c = r.check
-    print(f"{LABELS[name]} (N = {N}, {pitch.nu} controls per interval, {pitch.n_w} variables, "
-          f"{'compiled' if pitch.compiled else 'interpreted'}): build {build:.2f} s, "
-          f"default guess {guess:.2f} s, solve {wall:.2f} s wall / {cpu:.2f} s CPU, {r.iterations} iterations, "
-          f"{r.status}")
-    print(f"  release at T = {r.T:.4f} s; ball velocity along the direction: collocated "
-          f"{r.release_velocity:.3f} m/s, re-simulated {c.release_velocity:.3f} m/s "
-          f"(relative difference {c.relative_difference:.2e}); re-simulation {vt:.2f} s")
-    print(f"  verified: {ok} ({why})")
+print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+c0, t0 = time.process_time(), time.perf_counter()
+run = ps.solve_pitch(N, problem=prob)
+tw, tc = time.perf_counter() - t0, time.process_time() - c0
+ok, why = ps.pitch_status(run.result)
+r = run.result
+torque_wall = tw - run.build_time
+print(f"torque-driven pitch (N = {N}, degree {ps.DEGREE}, {run.n_variables} variables): "
+      f"build {run.build_time:.2f} s; {run.first_stage.iterations} + {r.iterations} iterations, "
+      f"{torque_wall:.2f} s wall / {tc:.2f} s CPU (guess, stages, re-simulation); "
+      f"{r.release_velocity:.3f} m/s collocated, {r.check.release_velocity:.3f} re-simulated: {why}")
 
-# the planar arm beside it: the three-segment de Leva arm, activations as controls (the same first
-# stage: torque-velocity, no activation dynamics) and with the same activation dynamics (the smoothed
-# drive form), maximal hand speed at 0.25 s (benchmarks/actuated.py)
+
+def show(name, mrun):
+    print(f"{name} (N = {mrun.N}, degree {mrun.degree}, smoothing {mrun.smoothing:g}, "
+          f"{mrun.n_variables} variables): build {mrun.build_time:.2f} s")
+    for s in mrun.starts:
+        print(f"  start {s.start} (seed {s.seed}): {s.first_iterations} + {s.iterations} iterations "
+              f"({s.status}), {s.wall_s:.2f} s wall / {s.cpu_s:.2f} s CPU; "
+              f"{s.release_velocity:.3f} m/s collocated, {s.resimulated_velocity:.3f} re-simulated: {s.why}")
+    b = mrun.starts[mrun.best]
+    print(f"  best verified: start {b.start}, {b.release_velocity:.3f} m/s" if mrun.verified else
+          "  no start verified")
+
+
+muscle = pm.solve_muscle_pitch(N, problem=prob, starts=STARTS)
+show("muscle-driven pitch, activations as controls", muscle)
+act = pm.solve_muscle_pitch(N, problem=prob, activation="drive_smoothed")
+show("muscle-driven pitch with activation dynamics (drive_smoothed)", act)
+mp = pm.MusclePitch(prob.chain, N=N, activation="drive_smoothed")
+first, warm, wall, cpu = mp.solve(prob, guess_from_stateless(mp.first, prob, muscle.result))
+wok, wwhy = ps.pitch_status(warm)
+print(f"  warm-started from the activations-as-controls optimum: {first.iterations} + {warm.iterations} "
+      f"iterations, {wall:.2f} s wall / {cpu:.2f} s CPU; {warm.release_velocity:.3f} m/s collocated, "
+      f"{warm.check.release_velocity:.3f} re-simulated: {wwhy}")
+
+# the planar arm beside it: the three-segment de Leva arm, activations as controls and with the
+# smoothed drive form of activation dynamics, maximal hand speed at 0.25 s (benchmarks/actuated.py)
 pwalls = {}
 for name, mode, what in (("muscle", "direct", "activations as controls"),
                          ("activation", "drive_smoothed", "activation dynamics (drive_smoothed)")):
-    act = default_arm_actuators(segments=3, activation=mode)
-    t0 = time.perf_counter()
-    planar = StrikeOCP(n_segments=3, N=50, roots="radau", degree=3, actuators=act)
-    pbuild = time.perf_counter() - t0
-    pp = StrikeProblem(de_leva_arm(segments=3), horizon=0.25, actuators=act, objective="hand_speed",
+    acts = default_arm_actuators(segments=3, activation=mode)
+    planar = StrikeOCP(n_segments=3, N=50, roots="radau", degree=3, actuators=acts)
+    pp = StrikeProblem(de_leva_arm(segments=3), horizon=0.25, actuators=acts, objective="hand_speed",
                        x0=(np.pi / 4, 0.5, 0.5, 0.0, 0.0, 0.0),
                        rom=dict(zip(("elbow", "wrist"), human_rom(3)[1:])))
     w0 = planar._initial_guess(pp, None, planar.N)
     c0, t0 = time.process_time(), time.perf_counter()
     rp = planar.solve(pp, guess=w0, verify=False)
     pwalls[name], pcpu = time.perf_counter() - t0, time.process_time() - c0
-    print(f"planar 3-segment arm, {what} (N = 50): build {pbuild:.2f} s, "
-          f"solve {pwalls[name]:.2f} s wall / {pcpu:.2f} s CPU, {rp.iterations} iterations, "
-          f"{rp.solver_status}, "
-          f"hand speed {rp.speed_final:.3f} m/s")
-pwall = pwalls["muscle"]
-print(f"ratio activation pitch / planar activation arm = {walls['activation'] / pwalls['activation']:.1f}")
-print(f"ratio muscle pitch / planar muscle arm = {walls['muscle'] / pwall:.1f}")
-print(f"muscle-driven solve target < {TARGET:g} s: {'met' if walls['muscle'] < TARGET else 'not met'}")
-print(f"ratio activation/muscle = {walls['activation'] / walls['muscle']:.2f}")
-print(f"ratio muscle/torque = {walls['muscle'] / walls['torque']:.2f}")
+    print(f"planar 3-segment arm, {what} (N = 50): solve {pwalls[name]:.2f} s wall / {pcpu:.2f} s CPU, "
+          f"{rp.iterations} iterations, {rp.solver_status}, hand speed {rp.speed_final:.3f} m/s")
+s0, a0 = muscle.starts[0], act.starts[0]
+print(f"ratio muscle pitch / planar muscle arm = {s0.wall_s / pwalls['muscle']:.1f}")
+print(f"ratio activation pitch / planar activation arm = {a0.wall_s / pwalls['activation']:.1f}")
+print(f"ratio activation/muscle = {a0.wall_s / s0.wall_s:.2f}")
+print(f"ratio muscle/torque = {s0.wall_s / torque_wall:.2f}")
+met = s0.verified and s0.wall_s < TARGET
+print(f"muscle-driven pitch verified from its default guess in < {TARGET:g} s wall: "
+      f"{'met' if met else 'not met'} ({s0.wall_s:.2f} s wall, {s0.cpu_s:.2f} s CPU, "
+      f"{'verified' if s0.verified else 'not verified'})")

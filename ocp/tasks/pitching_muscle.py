@@ -78,8 +78,9 @@ class MuscleStart:
 @dataclass(frozen=True)
 class MuscleRun:
     """The muscle-driven pitch's best start (``result``, verified by ``result.check``), its
-    first stage, the problem, mesh, activation form, the NLPs' build time (s) and size, and
-    every start's :class:`MuscleStart` (``best``: the index of the one returned)."""
+    first stage, the problem, mesh, activation form, the NLPs' build time (s) and size,
+    every start's :class:`MuscleStart` (``best``: the index of the one returned), the Radau
+    degree and the smoothing weight."""
 
     result: object
     first_stage: object
@@ -91,6 +92,8 @@ class MuscleRun:
     n_constraints: int
     starts: tuple
     best: int
+    degree: int = 0
+    smoothing: float = 0.0
 
     @property
     def verified(self) -> bool:
@@ -241,4 +244,4 @@ def solve_muscle_pitch(N: int = DEFAULT_N, problem: PitchProblem | None = None, 
     best = best_start(records)
     nlp = mp.nlp
     return MuscleRun(solved[best][1], solved[best][0], prob, mp.N, activation, mp.build_time, nlp.n_w,
-                     nlp.n_g + nlp.n_interior, tuple(records), best)
+                     nlp.n_g + nlp.n_interior, tuple(records), best, nlp.degree, nlp.smoothing)
