@@ -200,7 +200,7 @@ def main(argv=None) -> int:
                          "solve_time_s": arm.result.solve_time, "build_time_s": arm.build_time},
             "muscle_pitch": None if muscle is None else {
                 "torque_model": "ocp.spatial.muscle_torque.MuscleTorque() (activations as controls)",
-                "N": muscle.N, "degree": ps.DEGREE, "smoothing": pm.MUSCLE_SMOOTHING,
+                "N": muscle.N, "degree": muscle.degree, "smoothing": muscle.smoothing,
                 "first_ipopt": pm.MUSCLE_FIRST_IPOPT, "interior_bounds": "bernstein",
                 "seed": pm.MUSCLE_SEED, "release_sigma_rad": pm.RELEASE_SIGMA,
                 "n_variables": muscle.n_variables, "n_constraints": muscle.n_constraints,

@@ -3,9 +3,9 @@
 One concept: solving and verifying the spatial pitch driven by
 :class:`~ocp.spatial.muscle_torque.MuscleTorque` (two Hill-type generators per rotation;
 activations as controls, or with ``activation="drive_smoothed"`` activation states and drives
-as controls) as :func:`ocp.tasks.pitching_study.solve_pitch` solves the torque-driven one:
-Radau degree :data:`~ocp.tasks.pitching_study.DEGREE`, the controls' jumps penalised
-(:data:`MUSCLE_SMOOTHING`), two stages on one mesh (the ranges of motion and the rate guard at
+as controls) as :func:`ocp.tasks.pitching_study.solve_pitch` solves the torque-driven one,
+with its own degree and weight (:data:`MUSCLE_DEGREE`, :data:`MUSCLE_SMOOTHING`): the
+controls' jumps penalised, two stages on one mesh (the ranges of motion and the rate guard at
 the nodes, IPOPT :data:`MUSCLE_FIRST_IPOPT`; then, warm-started, on the whole of every state
 polynomial, ``interior="bernstein"``, IPOPT :data:`~ocp.tasks.pitching_study.REFINE_IPOPT`),
 verified by :func:`~ocp.tasks.pitching_study.pitch_status` (the same tolerances).
@@ -31,15 +31,23 @@ from ocp.spatial.muscle_torque import ACTIVATIONS, MuscleTorque
 from ocp.spatial.pitch import SpatialPitch
 from ocp.spatial.pitch_nlp import lagrange_basis
 from ocp.spatial.pitch_problem import PitchProblem
-from ocp.tasks.pitching_study import DEFAULT_N, DEGREE, REFINE_IPOPT, pitch_status
+from ocp.tasks.pitching_study import DEFAULT_N, REFINE_IPOPT, pitch_status
 
-__all__ = ["MUSCLE_SMOOTHING", "MUSCLE_FIRST_IPOPT", "MUSCLE_SEED", "RELEASE_SIGMA", "MuscleStart", "MuscleRun",
-           "MusclePitch", "best_start", "mesh_guess", "perturbed_guess", "solve_muscle_pitch"]
+__all__ = ["MUSCLE_DEGREE", "MUSCLE_SMOOTHING", "MUSCLE_FIRST_IPOPT", "MUSCLE_SEED", "RELEASE_SIGMA",
+           "MuscleStart", "MuscleRun", "MusclePitch", "best_start", "mesh_guess", "perturbed_guess",
+           "solve_muscle_pitch"]
 
+#: Radau degree of the muscle-driven pitch: 3, where the torque-driven pitch needs 4 (measured,
+#: docs/pitching_validation.md, "The muscle-driven pitch": at N = 40 degree 3 verifies, its
+#: re-simulation 0.2 % apart and the bounds kept, in 183 iterations and 22 s of CPU against 212
+#: and 41 s for degree 4 on the same loaded machine; the generators' torque falls with speed, so
+#: the motion is smoother than the ideal torques').
+MUSCLE_DEGREE = 3
 #: Weight of the control smoothing of the muscle-driven pitch (units of 10 m/s on the squared
-#: jumps of the activations, or the drives, between consecutive intervals; docs/pitching_validation.md,
-#: "The muscle-driven pitch", the measurements).
-MUSCLE_SMOOTHING = 1e-3
+#: jumps of the activations, or the drives, between consecutive intervals): 3e-3 (measured: 1e-3
+#: verifies with 229 iterations, 1e-2 with 138 but 5 % slower, the penalty trading speed for
+#: smoothness).
+MUSCLE_SMOOTHING = 3e-3
 #: IPOPT settings of the first stage (its optimum only warm-starts the second).
 MUSCLE_FIRST_IPOPT = {"tol": 1e-4}
 #: Seed of the starts' streams (start k >= 1 draws from the k-th spawned stream).
@@ -113,7 +121,7 @@ class MusclePitch:
     activation : {None, "drive_smoothed"}
         :class:`~ocp.spatial.muscle_torque.MuscleTorque`'s activation form.
     degree : int
-        Radau degree.
+        Radau degree (default :data:`MUSCLE_DEGREE`).
     smoothing : float
         Control-smoothing weight (>= 0), both stages.
     first_ipopt, refine_ipopt : dict, optional
@@ -121,9 +129,9 @@ class MusclePitch:
         :data:`~ocp.tasks.pitching_study.REFINE_IPOPT`).
     """
 
-    def __init__(self, chain=None, N: int = DEFAULT_N, activation: str | None = None, degree: int = DEGREE,
-                 smoothing: float = MUSCLE_SMOOTHING, first_ipopt: dict | None = None,
-                 refine_ipopt: dict | None = None):
+    def __init__(self, chain=None, N: int = DEFAULT_N, activation: str | None = None,
+                 degree: int = MUSCLE_DEGREE, smoothing: float = MUSCLE_SMOOTHING,
+                 first_ipopt: dict | None = None, refine_ipopt: dict | None = None):
         if activation not in ACTIVATIONS:
             raise FieldError("activation", f"activation must be one of {list(ACTIVATIONS)}, got {activation!r}")
         chain = PitchProblem().chain if chain is None else chain

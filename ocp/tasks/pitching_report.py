@@ -146,8 +146,9 @@ def _muscle_lines(t, muscle) -> list[str]:
          "generators per rotation (`ocp.spatial.muscle_torque.MuscleTorque`: peak isometric torque = the "
          "torque-driven pitch's bound in that direction, torque-velocity and torque-angle factors of the "
          f"sourced table, docs/spatial_strengths.md; {form}), solved by the same recipe "
-         f"(`ocp.tasks.pitching_muscle.solve_muscle_pitch`: Radau-{DEGREE}, the controls' jumps penalised, "
-         f"the two stages) at N = {muscle.N} ({muscle.n_variables} variables, {muscle.n_constraints} "
+         f"(`ocp.tasks.pitching_muscle.solve_muscle_pitch`: Radau-{muscle.degree}, the controls' jumps "
+         f"penalised with weight {muscle.smoothing:g}, the two stages) "
+         f"at N = {muscle.N} ({muscle.n_variables} variables, {muscle.n_constraints} "
          f"constraints), from {len(muscle.starts)} start(s) (start 0 the default guess, the others the default "
          "guess towards a seeded perturbed release posture); the best verified start is reported:", ""]
     for r in muscle.starts:
