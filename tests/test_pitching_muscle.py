@@ -1,5 +1,5 @@
-"""The pitching study's muscle-driven pitch (ocp.tasks.pitching_muscle): the mesh transfer of a
-guess, the seeded perturbed starts, the choice of the best start, and a small solve through the
+"""The pitching study's muscle-driven pitch (ocp.tasks.pitching_muscle): the seeded perturbed
+starts, the choice of the best start, and a small solve through the
 study's table and report (coarse mesh, weak strengths: a verified-or-labelled result)."""
 
 from __future__ import annotations
@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from ocp.errors import FieldError
-from ocp.optimal.collocation import scheme
 from ocp.spatial.pitch import SpatialPitch
 from ocp.spatial.pitch_problem import PitchProblem
 from ocp.tasks import pitching_muscle as pm
@@ -18,39 +17,6 @@ from ocp.tasks.pitching_report import fmt, write_report
 from ocp.tasks.pitching_study import ROWS, comparison_table, pitch_quantities, pitch_status
 
 PROB = PitchProblem()
-
-
-def test_mesh_guess_carries_polynomial_states_exactly():
-    """States that are a cubic in time on the coarse mesh (degree 4 holds it exactly) come out
-    at the fine mesh's node times as the same cubic (to 1e-10: round-off of the Lagrange
-    weights), the release time unchanged, each fine interval with the controls of the coarse
-    interval holding it. Catches a wrong node offset between intervals (k d), the local
-    coordinate of a node, and controls shifted by one interval."""
-    nu, nx, tau = 9, 18, scheme("radau", 4).tau  # what mesh_guess reads of two built NLPs
-
-    def mesh(N):
-        m = SimpleNamespace(N=N, degree=4, nu=nu, nx=nx, tau_nodes=tau, n_w=1 + nu * N + nx * (4 * N + 1))
-        m.node_times = lambda T: SpatialPitch.node_times(m, T)  # the NLP's own node times
-        return m
-
-    coarse, fine = mesh(3), mesh(6)
-    T = 0.27
-    t = coarse.node_times(T)
-    coef = np.random.default_rng(3).normal(size=(4, coarse.nx))
-
-    def cubic(tt):
-        return sum(coef[p] * (tt[:, None] / T) ** p for p in range(4))
-
-    U = np.arange(coarse.N * coarse.nu, dtype=float).reshape(coarse.N, coarse.nu)
-    w = np.concatenate([[T], U.ravel(), cubic(t).ravel()])
-    g = pm.mesh_guess(coarse, w, fine)
-    assert g.shape == (fine.n_w,) and g[0] == T
-    Uf = g[1:1 + fine.nu * fine.N].reshape(fine.N, fine.nu)
-    assert np.array_equal(Uf, U[[0, 0, 1, 1, 2, 2]])
-    Xf = g[1 + fine.nu * fine.N:].reshape(-1, fine.nx)
-    assert np.allclose(Xf, cubic(fine.node_times(T)), rtol=0, atol=1e-10)
-    with pytest.raises(FieldError, match="w must have"):
-        pm.mesh_guess(coarse, w[:-1], fine)
 
 
 def _record(k, v, ok):

@@ -29,12 +29,11 @@ import numpy as np
 from ocp.errors import FieldError
 from ocp.spatial.muscle_torque import ACTIVATIONS, MuscleTorque
 from ocp.spatial.pitch import SpatialPitch
-from ocp.spatial.pitch_nlp import lagrange_basis
 from ocp.spatial.pitch_problem import PitchProblem
 from ocp.tasks.pitching_study import DEFAULT_N, REFINE_IPOPT, pitch_status
 
 __all__ = ["MUSCLE_DEGREE", "MUSCLE_SMOOTHING", "MUSCLE_FIRST_IPOPT", "MUSCLE_SEED", "RELEASE_SIGMA",
-           "MuscleStart", "MuscleRun", "MusclePitch", "best_start", "mesh_guess", "perturbed_guess",
+           "MuscleStart", "MuscleRun", "MusclePitch", "best_start", "perturbed_guess",
            "solve_muscle_pitch"]
 
 #: Radau degree of the muscle-driven pitch: 3, where the torque-driven pitch needs 4 (measured,
@@ -162,30 +161,6 @@ def best_start(records) -> int:
         raise FieldError("records", "records: no start to choose from")
     ranked = [k for k, r in enumerate(records) if r.verified] or list(range(len(records)))
     return max(ranked, key=lambda k: records[k].release_velocity)
-
-
-def mesh_guess(coarse: SpatialPitch, w, fine: SpatialPitch) -> np.ndarray:
-    """The variables ``w`` of the NLP ``coarse`` carried to the mesh of ``fine`` (the same
-    chain and torque model): the same release time, each fine interval's controls those of
-    the coarse interval holding its midpoint, and the node states (with any actuator states)
-    the coarse interval polynomials' values at the fine node times (Lagrange interpolation
-    through each coarse interval's ``d + 1`` nodes)."""
-    w = np.asarray(w, float).ravel()
-    if w.shape != (coarse.n_w,):
-        raise FieldError("w", f"w must have {coarse.n_w} entries (the coarse NLP's variables), got {w.shape}")
-    if (coarse.nu, coarse.nx) != (fine.nu, fine.nx):
-        raise FieldError("fine", "fine: another torque model or chain than the coarse NLP's")
-    T, Nc, dc = float(w[0]), coarse.N, coarse.degree
-    U = w[1:1 + coarse.nu * Nc].reshape(Nc, coarse.nu)
-    X = w[1 + coarse.nu * Nc:].reshape(Nc * dc + 1, coarse.nx)
-    mid = (np.arange(fine.N) + 0.5) / fine.N
-    Uf = U[np.minimum((mid * Nc).astype(int), Nc - 1)]
-    s = fine.node_times(T) / T * Nc  # the fine nodes in coarse-interval units
-    k = np.minimum(np.floor(s).astype(int), Nc - 1)
-    L = lagrange_basis(coarse.tau_nodes, s - k)  # (K_fine, dc + 1)
-    rows = k[:, None] * dc + np.arange(dc + 1)[None, :]
-    Xf = np.einsum("mr,mrj->mj", L, X[rows])
-    return np.concatenate([[T], Uf.ravel(), Xf.ravel()])
 
 
 def perturbed_guess(pitch: SpatialPitch, prob: PitchProblem, rng, sigma: float = RELEASE_SIGMA) -> np.ndarray:
