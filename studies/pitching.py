@@ -1,4 +1,4 @@
-"""The pitching validation study: the optimal torque-driven pitch against measured fastballs.
+"""The pitching validation study: the optimal torque- and muscle-driven pitches against measured fastballs.
 
 Solves the spatial pitch of the data's median pitcher (``SpatialPitch(...).solve(
 PitchProblem())``, 9 rotations, the torque bounds of ocp.spatial.strengths), verifies it by CVODES

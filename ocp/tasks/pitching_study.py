@@ -9,7 +9,8 @@ sources at its muscles' isometric strengths (``ocp.tasks.human.make_case("male",
 degrees of freedom, body and strengths, not by muscle properties). :func:`pitch_quantities`
 and :func:`planar_quantities` take every model number from the CVODES re-simulation of the
 optimum's torques; :func:`comparison_table` puts them beside the data's median and
-quartiles (:mod:`ocp.tasks.pitching_data`), each data number with its summary column.
+quartiles (:mod:`ocp.tasks.pitching_data`), each data number with its summary column, with
+the muscle-driven pitch (:mod:`ocp.tasks.pitching_muscle`) in a column of its own.
 
 Definitions (those of the data where the data have them):
 
