@@ -57,7 +57,9 @@ def test_the_study_s_muscle_path_gives_a_verified_or_labelled_row(tmp_path):
     stream), the run's verification is pitch_status of the returned result, the returned start
     is best_start's, and the comparison table's ``muscle_pitch`` column holds the re-simulation's
     ball speed (its ball's |v| at release) with every row's unit; the report labels the muscle
-    numbers UNVERIFIED exactly when the run is not verified and quotes the table's ball speed."""
+    numbers UNVERIFIED exactly when the run is not verified, quotes the table's ball speed and
+    labels it physical or not. Catches a muscle column filled from another result, a report
+    that calls an unverified muscle optimum verified, and a start left out of the record."""
     prob = PROB.replace(tau_bounds=0.3 * PROB.tau_bounds)
     run = pm.solve_muscle_pitch(8, problem=prob, starts=2)
     assert [r.start for r in run.starts] == [0, 1]
@@ -87,3 +89,4 @@ def test_the_study_s_muscle_path_gives_a_verified_or_labelled_row(tmp_path):
     assert ("Every number of the muscle-driven pitch is UNVERIFIED" in text) is (not ok)
     assert f"muscle-driven {fmt(t.loc['ball_speed', 'muscle_pitch'])} m/s" in text
     assert text.count("* start ") == 2
+    assert "* Muscle-driven pitch: " in text  # its physical/non-physical line

@@ -330,7 +330,9 @@ def write_report(path, table, run, planar, status, settings: dict, quick: bool, 
           "bounds the joint rates: the optimum depends on them. No number here is tuned to the data.",
           "* **Torque-driven**: ideal torque sources with no torque-velocity relation and no activation "
           "dynamics: "
-          "a torque can be full at any speed, which favours fast distal joints.",
+          "a torque can be full at any speed, which favours fast distal joints (the muscle-driven pitch, "
+          "its own section above, has a torque-velocity relation and torque-angle curves, but no activation "
+          "dynamics).",
           "* **The data's 20 Hz filtering** of the markers lowers measured peak angular velocities (most for "
           "the "
           "fastest, shoulder internal rotation) and smooths the joint powers.",
