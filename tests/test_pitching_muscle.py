@@ -88,5 +88,9 @@ def test_the_study_s_muscle_path_gives_a_verified_or_labelled_row(tmp_path):
     assert "## The muscle-driven pitch" in text
     assert ("Every number of the muscle-driven pitch is UNVERIFIED" in text) is (not ok)
     assert f"muscle-driven {fmt(t.loc['ball_speed', 'muscle_pitch'])} m/s" in text
+    write_report(path, table, torque_run, SimpleNamespace(status="verified", message="verified"),
+                 (False, "re-simulation differs"), {"planar_N": 24, "planar_max_N": 120}, quick=True,
+                 muscle=run)
+    assert "torque-driven n/a m/s (UNVERIFIED)" in path.read_text()  # the torque-driven pitch's own label
     assert text.count("* start ") == 2
     assert "* Muscle-driven pitch: " in text  # its physical/non-physical line

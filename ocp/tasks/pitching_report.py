@@ -131,7 +131,7 @@ def _posture_lines(posture) -> list[str]:
             "(docs/spatial_strengths.md gives each range's source or marks it assumed), not by the model."]
 
 
-def _muscle_lines(t, muscle) -> list[str]:
+def _muscle_lines(t, muscle, torque_label: str = "") -> list[str]:
     """The muscle-driven pitch's section: how it was solved, every start, its verification,
     and its numbers beside the torque-driven pitch's (all from the comparison table)."""
     if muscle is None:
@@ -164,7 +164,8 @@ def _muscle_lines(t, muscle) -> list[str]:
 
     def both(q, unit):
         return (f"muscle-driven {fmt(t.loc[q, 'muscle_pitch'])} {unit}{lab}, torque-driven "
-                f"{fmt(t.loc[q, 'model_pitch'])} {unit}, data median {fmt(t.loc[q, 'data_median'])} {unit}")
+                f"{fmt(t.loc[q, 'model_pitch'])} {unit}{torque_label}, "
+                f"data median {fmt(t.loc[q, 'data_median'])} {unit}")
 
     order = "yes" if t.loc["proximal_to_distal", "muscle_pitch"] == 1 else "no"
     L += [f"* Ball speed: {both('ball_speed', 'm/s')}.",
@@ -341,7 +342,7 @@ def write_report(path, table, run, planar, status, settings: dict, quick: bool, 
           "systems); the model's are its own rotation sequence; the trunk's vertical angular velocity stands "
           "for "
           "the torso rotation velocity.", "",
-          *_muscle_lines(t, muscle),
+          *_muscle_lines(t, muscle, label),
           "## What each added degree of freedom buys", ""]
     L += _ladder(t, label, arm_status)
     L += ["## Files", "",
