@@ -81,7 +81,8 @@ def test_report_numbers_equal_the_csv(out):
     n_numbers = 0
     for _, r in table.iterrows():
         cells = rows[r["quantity"]]
-        for col in ("model_pitch", "arm_only", "planar_arm", "data_q1", "data_median", "data_q3"):
+        for col in ("model_pitch", "muscle_pitch", "arm_only", "planar_arm", "data_q1", "data_median",
+                    "data_q3"):
             v = float(r[col])
             if math.isnan(v):
                 assert cells[col] == "n/a", (r["quantity"], col)
@@ -126,8 +127,25 @@ def test_model_peaks_are_the_trajectory_s(out):
         assert table.loc[f"peak_{quantity}_velocity", "model_pitch"] == pytest.approx(tr[col][k], rel=1e-9)
         assert table.loc[f"time_peak_{quantity}", "model_pitch"] == pytest.approx(tr["t"][k], rel=1e-9)
     report = (out / "report.md").read_text()
-    assert ("NOT VERIFIED" in report) == (not summary["pitch"]["verified"])
+    assert ("* Pitch: **NOT VERIFIED**" in report) == (not summary["pitch"]["verified"])
     assert "QUICK RUN" in report
+
+
+def test_the_muscle_driven_pitch_is_reported_with_its_verification(out):
+    """The muscle-driven pitch has its column (every row a number: the quick mesh's model has
+    each quantity), its start record, and its report section, labelled UNVERIFIED exactly when
+    summary.json says it is not verified (the report's table equals the CSV's muscle column:
+    test_report_numbers_equal_the_csv)."""
+    summary = json.loads((out / "summary.json").read_text())
+    m = summary["muscle_pitch"]
+    assert [s["start"] for s in m["starts"]] == [0] and m["best_start"] == 0
+    assert m["verified"] == m["starts"][0]["verified"]
+    table = pd.read_csv(out / "comparison.csv").set_index("quantity")
+    assert np.isfinite(table["muscle_pitch"].to_numpy(float)).all()
+    report = (out / "report.md").read_text()
+    assert "## The muscle-driven pitch" in report
+    assert ("Every number of the muscle-driven pitch is UNVERIFIED" in report) == (not m["verified"])
+    assert ("Muscle-driven pitch: **NOT VERIFIED**" in report) == (not m["verified"])
 
 
 def test_refuses_a_foreign_output_before_computing(tmp_path):
