@@ -156,7 +156,8 @@ def _muscle_lines(t, muscle, torque_label: str = "") -> list[str]:
                  f"{r.first_iterations} iterations, then {r.status} after {r.iterations}; "
                  f"{fmt(r.release_velocity)} m/s collocated, {fmt(r.resimulated_velocity)} m/s re-simulated: "
                  f"{'verified' if r.verified else 'NOT VERIFIED (' + r.why + ')'}.")
-    L += ["", f"* Muscle-driven pitch: **{'verified' if ok else 'NOT VERIFIED'}**: {best.why}. Release at "
+    L += ["", f"* Muscle-driven pitch: **{'verified' if ok else 'NOT VERIFIED'}**"
+          f"{'' if ok else ': ' + best.why}. Release at "
           f"{fmt(res.T)} s; relative difference {fmt(c.relative_difference)}, beyond the ranges "
           f"{fmt(c.rom_violation)} rad, beyond the rate guard {fmt(c.rate_violation)} rad/s.", ""]
     if not ok:
