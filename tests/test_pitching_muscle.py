@@ -94,3 +94,15 @@ def test_the_study_s_muscle_path_gives_a_verified_or_labelled_row(tmp_path):
     assert "torque-driven n/a m/s (UNVERIFIED)" in path.read_text()  # the torque-driven pitch's own label
     assert text.count("* start ") == 2
     assert "* Muscle-driven pitch: " in text  # its physical/non-physical line
+
+
+@pytest.mark.parametrize("call, field", [
+    (lambda: pm.solve_muscle_pitch(8, starts=0), "starts"),
+    (lambda: pm.solve_muscle_pitch(8, starts=True), "starts"),
+    (lambda: pm.MusclePitch(N=8, activation="dynamics"), "activation")])
+def test_bad_input_is_refused_at_once_naming_the_field(call, field):
+    """Refused before any NLP is built (the raise comes first in both), the message naming the
+    field: a zero start count would otherwise fail later in best_start with another message."""
+    with pytest.raises(FieldError, match=field) as err:
+        call()
+    assert err.value.field == field

@@ -159,6 +159,16 @@ def test_refuses_a_foreign_output_before_computing(tmp_path):
     assert (foreign / "notes.txt").read_text() == "keep" and sorted(os.listdir(foreign)) == ["notes.txt"]
 
 
+def test_a_bad_muscle_start_count_is_a_usage_error(tmp_path):
+    """--muscle-starts 0 is refused before any computing (exit 2, the option named, nothing
+    written)."""
+    out = tmp_path / "p"
+    p = subprocess.run([sys.executable, str(SCRIPT), "--quick", "--muscle-starts", "0", "--out", str(out)],
+                       capture_output=True, text=True, env=dict(os.environ, MPLBACKEND="Agg"), cwd=ROOT,
+                       timeout=120)
+    assert p.returncode == 2 and "--muscle-starts" in p.stderr and not out.exists()
+
+
 def test_the_default_pitch_and_the_arm_on_a_fixed_trunk_verify():
     """The study's pitch at its defaults (N = DEFAULT_N, degree DEGREE, two stages; about 25 s)
     and the same for the arm on a fixed trunk
