@@ -96,3 +96,18 @@ def test_speeds_and_rates_beyond_the_fastest_pitch_are_labelled_non_physical():
     lines = physical_lines(over)
     assert "NON-PHYSICAL" in lines[0] and "ball_speed" in lines[0]
     assert all("NON-PHYSICAL" not in ln for ln in lines[1:])
+
+
+def test_the_muscle_driven_pitch_is_labelled_by_its_own_column():
+    """A muscle-driven ball speed beyond the fastest pitch labels the muscle-driven pitch
+    NON-PHYSICAL, and only it; models not run (all-NaN columns) get no line. Catches the muscle
+    line reading another column, and a line claiming 'physical' for a model that was not run."""
+    from ocp.tasks.pitching_report import physical_lines
+    from ocp.tasks.pitching_study import comparison_table
+
+    fastest = float(comparison_table({}, {}).set_index("quantity").loc["ball_speed", "data_max"])
+    lines = physical_lines(comparison_table({}, {}, None, {"ball_speed": 1.01 * fastest}))
+    assert len(lines) == 1 and lines[0].startswith("* Muscle-driven pitch: **NON-PHYSICAL**")
+    lines = physical_lines(comparison_table({"ball_speed": 1.01 * fastest}, {}, None, {"ball_speed": 20.0}))
+    assert [ln.split(":")[0] for ln in lines] == ["* Pitch", "* Muscle-driven pitch"]
+    assert "NON-PHYSICAL" in lines[0] and "NON-PHYSICAL" not in lines[1]
