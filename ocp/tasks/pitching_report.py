@@ -149,8 +149,11 @@ def _muscle_lines(t, muscle, torque_label: str = "") -> list[str]:
          f"(`ocp.tasks.pitching_muscle.solve_muscle_pitch`: Radau-{muscle.degree}, the controls' jumps "
          f"penalised with weight {muscle.smoothing:g}, the two stages) "
          f"at N = {muscle.N} ({muscle.n_variables} variables, {muscle.n_constraints} "
-         f"constraints), from {len(muscle.starts)} start(s) (start 0 the default guess, the others the default "
-         "guess towards a seeded perturbed release posture); the best verified start is reported:", ""]
+         f"constraints), "
+         + ("from its default guess:" if len(muscle.starts) == 1 else
+            f"from {len(muscle.starts)} starts (start 0 the default guess, the others the default guess "
+            "towards a seeded perturbed release posture, `--muscle-starts`); the best verified start is "
+            "reported:"), ""]
     for r in muscle.starts:
         L.append(f"* start {r.start}{' (reported)' if r.start == best.start else ''}: {r.first_status} after "
                  f"{r.first_iterations} iterations, then {r.status} after {r.iterations}; "
