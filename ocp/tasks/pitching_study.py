@@ -9,7 +9,8 @@ sources at its muscles' isometric strengths (``ocp.tasks.human.make_case("male",
 degrees of freedom, body and strengths, not by muscle properties). :func:`pitch_quantities`
 and :func:`planar_quantities` take every model number from the CVODES re-simulation of the
 optimum's torques; :func:`comparison_table` puts them beside the data's median and
-quartiles (:mod:`ocp.tasks.pitching_data`), each data number with its summary column.
+quartiles (:mod:`ocp.tasks.pitching_data`), each data number with its summary column, with
+the muscle-driven pitch (:mod:`ocp.tasks.pitching_muscle`) in a column of its own.
 
 Definitions (those of the data where the data have them):
 
@@ -369,11 +370,13 @@ ROWS = (
 )
 
 
-def comparison_table(pitch: dict, planar: dict, arm: dict | None = None) -> pd.DataFrame:
+def comparison_table(pitch: dict, planar: dict, arm: dict | None = None,
+                     muscle: dict | None = None) -> pd.DataFrame:
     """Model (pitch, planar arm) beside the data's quartiles, one row per :data:`ROWS` entry.
 
-    Columns: ``quantity, unit, model_pitch, arm_only`` (the pitch with the trunk fixed, NaN
-    when not run), ``planar_arm, data_q1, data_median, data_q3, data_min, data_max`` (the
+    Columns: ``quantity, unit, model_pitch, muscle_pitch`` (the muscle-driven pitch,
+    :mod:`ocp.tasks.pitching_muscle`, NaN when not run), ``arm_only`` (the pitch with the trunk
+    fixed, NaN when not run), ``planar_arm, data_q1, data_median, data_q3, data_min, data_max`` (the
     slowest and fastest of the measured pitches), ``data_column`` (``pitching_summary.csv``
     quantity and the source's column),
     ``data_licence``, ``definition``. Data cells are NaN where the summary has no such
@@ -383,7 +386,8 @@ def comparison_table(pitch: dict, planar: dict, arm: dict | None = None) -> pd.D
     rows = []
     for key, unit, data_key, meaning in ROWS:
         row = {"quantity": key, "unit": unit, "model_pitch": pitch.get(key, np.nan),
-               "arm_only": (arm or {}).get(key, np.nan), "planar_arm": planar.get(key, np.nan),
+               "muscle_pitch": (muscle or {}).get(key, np.nan), "arm_only": (arm or {}).get(key, np.nan),
+               "planar_arm": planar.get(key, np.nan),
                "data_q1": np.nan, "data_median": np.nan, "data_q3": np.nan, "data_min": np.nan,
                "data_max": np.nan, "data_column": "", "data_licence": "", "definition": meaning}
         if data_key is not None:
