@@ -26,7 +26,9 @@ distal muscles' own work (control). A published optimal-throwing model, Alexande
 
 Usage::
 
-    python studies/human_strike.py [--out DIR] [--quick] [--starts K] [--seed S]
+    python studies/human_strike.py [--out DIR] [--quick | --thorough] [--starts K] [--seed S]
+                                   [--activation {dynamics,drive_smoothed}]
+                                   [--window-start {cold,warm}]
                                    [--workers W] [--segments {auto,2,3,2+3}]
                                    [--share-eps EPS] [--share-segments {2,3,2+3}]
 
@@ -81,6 +83,7 @@ from ocp.tasks import human_figures as hfig
 from ocp.tasks.alexander import alexander_study
 from ocp.tasks.bounds_report import human_bounds_section
 from ocp.tasks.counterfactual import counterfactual_study
+from ocp.tasks.human_config import study_config
 from ocp.tasks.human_report import write_report
 from ocp.tasks.human_share import (
     DEFAULT_EPS,
@@ -94,20 +97,6 @@ from ocp.timings import Timings
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = "human_strike"
 
-DEFAULTS = {
-    "full": dict(arms=human.ARMS, N=24, starts=10, screen=150, n_verify=2, max_N=120, delay_grid=33,
-                 delay_maxiter=20, search_points=601, n_out=1001, alex_N=40, alex_starts=6, alex_grid=30,
-                 N_3seg=24, starts_3seg=4, screen_3seg=60, cf_groups=("male_2seg_ball",),
-                 cf_modes=("relaxed", "locked"), cf_N=20, cf_starts=2, cf_screen=20, fact_N=16,
-                 fact_starts=1, fact_screen=10, alex_range_starts=2),
-    "quick": dict(arms=("male",), N=20, starts=3, screen=20, n_verify=1, max_N=80, delay_grid=9,
-                  delay_maxiter=8, search_points=401, n_out=1001, alex_N=30, alex_starts=2, alex_grid=12,
-                  N_3seg=16, starts_3seg=2, screen_3seg=10, cf_groups=("male_2seg_ball",),
-                  cf_modes=("relaxed", "locked"), cf_N=16, cf_starts=1, cf_screen=10, fact_N=12,
-                  fact_starts=1, fact_screen=6, alex_range_starts=2),
-}
-
-
 # --------------------------------------------------------------------------------------
 # main
 # --------------------------------------------------------------------------------------
@@ -116,8 +105,17 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=None,
                     help="output directory (default results/human_strike/, or "
                          "results/quick/human_strike/ with --quick)")
-    ap.add_argument("--quick", action="store_true",
-                    help="one arm, few starts, coarse mesh (a smoke test, about a minute)")
+    mode = ap.add_mutually_exclusive_group()
+    mode.add_argument("--quick", action="store_true",
+                      help="one arm, few starts, coarse mesh (a smoke test, about a minute)")
+    mode.add_argument("--thorough", action="store_true",
+                      help="N = 50 and 16 starts on every case, smoothed drive form, warm window "
+                           "re-solves (docs/human_strike.md)")
+    ap.add_argument("--activation", choices=("dynamics", "drive_smoothed"), default=None,
+                    help="form of the muscles' activation dynamics (default: the preset's)")
+    ap.add_argument("--window-start", choices=("cold", "warm"), default=None,
+                    help="start of the active-bounds section's release-window re-solves "
+                         "(default: the preset's)")
     ap.add_argument("--starts", type=int, default=None, help="multi-start starts per problem")
     ap.add_argument("--seed", type=int, default=2026, help="base seed of the multi-starts (>= 0)")
     ap.add_argument("--workers", type=int, default=None,
@@ -134,17 +132,21 @@ def main(argv=None) -> int:
                     help="the arms whose optima's shares are bounded (default 2: the three-segment "
                          "bounds take minutes)")
     args = ap.parse_args(argv)
-    cfg = dict(DEFAULTS["quick" if args.quick else "full"])
+    preset = "quick" if args.quick else "thorough" if args.thorough else "full"
+    over = {k: v for k, v in (("activation", args.activation), ("window_start", args.window_start))
+            if v is not None}
     if args.starts is not None:
-        if args.starts < 1:
-            ap.error("--starts must be >= 1")
-        cfg["starts"] = cfg["starts_3seg"] = args.starts
+        over["starts"] = over["starts_3seg"] = args.starts
+    if args.arms is not None:
+        over["arms"] = tuple(args.arms.split("+"))
+    try:
+        cfg = study_config(preset, **over)
+    except FieldError as exc:
+        ap.error(f"settings: {exc}")
     if args.seed < 0:
         ap.error("--seed must be >= 0")
     if args.workers is not None and args.workers < 1:
         ap.error("--workers must be >= 1")
-    if args.arms is not None:
-        cfg["arms"] = tuple(args.arms.split("+"))
     try:
         cfg["share_eps"] = check_eps(args.share_eps)
     except FieldError as exc:
@@ -167,11 +169,12 @@ def main(argv=None) -> int:
     workers = args.workers or os.cpu_count() or 1
     cfg["workers"] = workers
     cfg["segments"] = list(segments)
-    log(f"{STUDY}: {'quick' if args.quick else 'full'} run, segments {segments}, {cfg} -> {out}")
+    log(f"{STUDY}: {preset} run, segments {segments}, {cfg} -> {out}")
     root = seed_sequence(args.seed)
     all_keys = [(s, n, task, kind) for s in human.ARMS for n in (2, 3) for task in human.TASKS
                 for kind in human.KINDS]
-    cases = [human.make_case(s, n, task) for s in cfg["arms"] for n in segments for task in human.TASKS]
+    cases = [human.make_case(s, n, task, cfg["activation"]) for s in cfg["arms"] for n in segments
+             for task in human.TASKS]
     ocps, pools = {}, {}
     outcomes: list[Outcome] = []
     searches = {}
@@ -243,7 +246,7 @@ def main(argv=None) -> int:
             "shoulder_neg_tau": mv["shoulder.flexion.tau_iso"]}
 
     t_ab = time.perf_counter()  # active bounds and their prices: one warm re-solve per optimum
-    bounds_lines = human_bounds_section(outcomes, ocps)
+    bounds_lines = human_bounds_section(outcomes, ocps, window_start=cfg["window_start"])
     active_wall = time.perf_counter() - t_ab
     log(f"active bounds of {sum(o.result is not None for o in outcomes)} optima in {active_wall:.1f} s")
     log("analysed every strategy; writing")

@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from ocp.actuators import DEFAULT_PARAMETERS, ArmActuators, IdealTorque, default_arm_actuators
+from ocp.errors import FieldError
 from ocp.model import DE_LEVA_REFERENCE, Chain, PointMass, de_leva_arm, human_rom
 from ocp.model.conventions import joint_names
 from ocp.optimal.problem import StrikeProblem
@@ -25,7 +26,7 @@ from ocp.tasks.pitching_data import LICENCE, summary_value
 
 __all__ = [
     "SHOULDER0_DEG", "ELBOW0_RAD", "WRIST0_RAD", "FOREARM", "HORIZON", "RELEASE_ALPHA_MAX",
-    "SHOULDER_FLEXION_MAX_DEG", "BALL_MASS", "DIRECTION", "TASKS", "ARMS", "KINDS", "FORWARD",
+    "SHOULDER_FLEXION_MAX_DEG", "BALL_MASS", "DIRECTION", "TASKS", "ARMS", "KINDS", "ACTIVATIONS", "FORWARD",
     "STRATEGIES", "TASK_SOURCES", "LITERATURE", "PITCHING_SOURCE", "Case", "wrist_support", "muscle_actuators",
     "ideal_actuators", "initial_angles", "ranges_of_motion", "make_case", "actuator_table",
     "outcome_row",
@@ -44,6 +45,7 @@ DIRECTION = (1.0, 0.0)  # forward horizontal
 TASKS = ("hand", "ball")
 ARMS = ("male", "female")
 KINDS = ("muscle", "ideal")
+ACTIVATIONS = ("dynamics", "drive_smoothed")  # forms of the muscle arms' activation dynamics
 FORWARD = ("free_whip", "simultaneous", "delay")
 STRATEGIES = FORWARD + ("optimised",)
 
@@ -166,7 +168,7 @@ def ranges_of_motion(n: int) -> dict:
     return out
 
 
-def make_case(sex: str, n: int, task: str) -> Case:
+def make_case(sex: str, n: int, task: str, activation: str = "dynamics") -> Case:
     """The case of ``sex``'s arm of ``n`` segments and ``task`` (``"hand"`` or ``"ball"``).
 
     Parameters
@@ -177,6 +179,11 @@ def make_case(sex: str, n: int, task: str) -> Case:
     task : {"hand", "ball"}
         The objective: the hand's forward velocity, or that of a :data:`BALL_MASS` kg ball
         (a point mass at the distal end of the distal segment).
+    activation : {"dynamics", "drive_smoothed"}
+        The form of the muscle generators' activation dynamics (the same model,
+        docs/activation_drive.md): ``"dynamics"`` (default) has the excitations as controls,
+        ``"drive_smoothed"`` the drives of the same rates (fewer IPOPT iterations). The ideal
+        problem has no activation and is the same in both.
 
     Returns
     -------
@@ -184,7 +191,14 @@ def make_case(sex: str, n: int, task: str) -> Case:
         Its problems ``"muscle"`` (default generators) and ``"ideal"``
         (:func:`ideal_actuators`): release in :data:`HORIZON` s, alpha <= pi at release,
         the ranges of motion along the path, at rest and relaxed at t = 0.
+
+    Raises
+    ------
+    FieldError
+        An unknown ``activation`` (field ``"activation"``).
     """
+    if activation not in ACTIVATIONS:
+        raise FieldError("activation", f"activation: expected one of {ACTIVATIONS}, got {activation!r}")
     base = de_leva_arm(sex, segments=n)
     if task == "ball":
         chain = Chain(base.segments, g=base.g, coordinate_names=base.coordinate_names,
@@ -194,7 +208,8 @@ def make_case(sex: str, n: int, task: str) -> Case:
         chain, kw = base, dict(objective="hand_speed")
     act = muscle_actuators(sex, n)
     problems = {}
-    for kind, a in (("muscle", act), ("ideal", ideal_actuators(act))):
+    muscle = act if activation == "dynamics" else act.with_activation(activation)
+    for kind, a in (("muscle", muscle), ("ideal", ideal_actuators(act))):
         problems[kind] = StrikeProblem(
             chain, horizon=HORIZON, actuators=a, direction=DIRECTION,
             x0=initial_angles(n) + (0.0,) * n, rom=ranges_of_motion(n),

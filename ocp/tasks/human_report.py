@@ -166,7 +166,10 @@ def write_report(path: Path, table: pd.DataFrame, alex: dict, cfg: dict, quick: 
         "until d, then their agonists fully excited (`simulate(..., locked=...)`); d from a "
         f"{cfg['delay_grid']}-point grid on [0, {HORIZON[1]}] s and a bounded Brent search "
         "(`scipy.optimize.minimize_scalar`) about the best grid point.",
-        f"- `optimised`: the excitations free (activation dynamics), a seeded multi-start "
+        "- `optimised`: the excitations free (activation dynamics"
+        + ("; solved in the smoothed drive form, the same model with the drives of its rates as "
+           "the controls, docs/activation_drive.md" if cfg.get("activation") == "drive_smoothed" else "")
+        + f"), a seeded multi-start "
         f"({cfg['starts']} starts on 2 segments"
         + (f", {cfg['starts_3seg']} on 3" if 3 in segments else "")
         + f", {cfg['screen']} screened profiles, the delay strategy's profile as one more start) of "
