@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
+import sys
 import time
 from pathlib import Path
 
@@ -66,6 +68,7 @@ def main(argv=None) -> int:
     ap.add_argument("--reference", type=Path, default=None)
     ap.add_argument("--csv", type=Path, default=None)
     args = ap.parse_args(argv)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))  # the pools close in `finally`
     ref = pd.read_csv(args.reference) if args.reference else None
     root = seed_sequence(args.seed)
     all_keys = [(s, n, t, k) for s in human.ARMS for n in (2, 3) for t in human.TASKS for k in human.KINDS]
