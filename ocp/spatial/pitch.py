@@ -39,7 +39,7 @@ from ocp.model.spatial import SpatialChain
 from ocp.model.spatial_dynamics import spatial_symbolic
 from ocp.optimal.collocation import scheme
 from ocp.simulation.interrupt import casadi_call
-from ocp.spatial.pitch_guess import planned_guess, state_guess
+from ocp.spatial.pitch_guess import dual_start, planned_guess, state_guess
 from ocp.spatial.pitch_nlp import (
     assemble,
     bernstein_rows,
@@ -119,6 +119,10 @@ class PitchResult:
         The controls per interval (the torque model's units; for ideal torques ``u = tau``).
     a : ndarray (N d + 1, na) or None
         The torque model's actuator states at the nodes (e.g. activations), None if it has none.
+    lam_g, lam_x : ndarray or None
+        IPOPT's multipliers of the scaled constraints (collocation rows first, then any
+        interior rows) and of the scaled variable bounds: a warm start of the dual variables
+        for :meth:`SpatialPitch.solve` (``multipliers=``).
     """
 
     success: bool
@@ -135,6 +139,8 @@ class PitchResult:
     check: PitchCheck | None = field(default=None)
     u: np.ndarray | None = field(default=None)
     a: np.ndarray | None = field(default=None)
+    lam_g: np.ndarray | None = field(default=None, repr=False)
+    lam_x: np.ndarray | None = field(default=None, repr=False)
 
 
 def problem_scales(prob: PitchProblem, torque: TorqueModel | None = None) -> dict:
@@ -421,7 +427,7 @@ class SpatialPitch:
                              "for (build a SpatialPitch for it)")
 
     def solve(self, prob: PitchProblem | None = None, guess=None, verify: bool = True,
-              per_interval: int = 20) -> PitchResult:
+              per_interval: int = 20, multipliers: PitchResult | None = None) -> PitchResult:
         """Solve the pitch from ``guess`` (default :meth:`default_guess`).
 
         Parameters
@@ -434,6 +440,12 @@ class SpatialPitch:
             Re-simulate the optimum (:meth:`verify`).
         per_interval : int
             Output points per interval of the re-simulation.
+        multipliers : PitchResult, optional
+            A result of a pitch NLP of the same chain, mesh and scales (e.g. this problem with
+            the bounds at the nodes only) whose multipliers start IPOPT's dual variables
+            (``lam_g0``, ``lam_x0``; rows this NLP has beyond that one's start at 0, and so do
+            the bounds this NLP does not have); with IPOPT's ``warm_start_init_point`` they
+            are used as given. Default: IPOPT's own start of the multipliers.
         """
         prob = PitchProblem() if prob is None else prob
         self._check_problem(prob)
@@ -446,8 +458,10 @@ class SpatialPitch:
         S = self._variable_scale(s)
         t0 = time.perf_counter()
         lbg, ubg = self.constraint_bounds(prob)
+        duals = {} if multipliers is None else dual_start(multipliers, self.n_g, self.n_g + self.n_interior,
+                                                          lbx, ubx)
         sol = casadi_call(self.solver, x0=np.clip(w0, lbx, ubx) / S, p=self._params(prob, s),
-                          lbx=lbx / S, ubx=ubx / S, lbg=lbg, ubg=ubg)
+                          lbx=lbx / S, ubx=ubx / S, lbg=lbg, ubg=ubg, **duals)
         elapsed = time.perf_counter() - t0
         st = self.solver.stats()
         w = np.asarray(sol["x"]).ravel() * S
@@ -455,7 +469,8 @@ class SpatialPitch:
         v = np.asarray(self._ball(w)).ravel()
         result = PitchResult(bool(st["success"]), str(st["return_status"]), int(st["iter_count"]), elapsed,
                              T, self._interval_torques(U, X, prob, A), self.node_times(T), X,
-                             float(prob.direction @ v), v, w, u=U, a=A if self.na else None)
+                             float(prob.direction @ v), v, w, u=U, a=A if self.na else None,
+                             lam_g=np.asarray(sol["lam_g"]).ravel(), lam_x=np.asarray(sol["lam_x"]).ravel())
         if verify:
             result = PitchResult(**{**result.__dict__, "check": self.verify(prob, result, per_interval)})
         return result

@@ -14,6 +14,10 @@ controls are); CVODES integrates the chain under them (tolerance 1e-8) and gives
 node states at the Radau points. So the guess satisfies the dynamics with the NLP's
 own torque bounds up to the integration and collocation error; only its states may
 leave the ranges of motion (they are clipped into the bounds by the solve).
+
+:func:`dual_start` starts a solve's multipliers from another solve's (a warm start of the
+dual variables, e.g. the second stage of ``ocp.tasks.pitching_study.solve_pitch`` from the
+first's).
 """
 
 from __future__ import annotations
@@ -26,7 +30,8 @@ import numpy as np
 from ocp.errors import FieldError
 from ocp.spatial.rnea import rnea
 
-__all__ = ["planned_guess", "tracked_guess", "state_guess", "guess_from_stateless", "LEAD", "KP", "KD"]
+__all__ = ["planned_guess", "tracked_guess", "state_guess", "guess_from_stateless", "dual_start", "LEAD", "KP",
+           "KD"]
 
 #: Fraction of the release time by which the first rotation's motion leads the last's.
 LEAD = 0.5
@@ -223,3 +228,32 @@ def guess_from_stateless(pitch, prob, result) -> np.ndarray:
     T = float(result.T)
     V, A = state_guess(pitch.torque, prob, U, pitch.node_times(T), pitch.degree)
     return np.concatenate([[T], V.ravel(), np.hstack([X, A]).ravel()])
+
+
+def dual_start(source, n_g: int, n_rows: int, lbx, ubx) -> dict:
+    """IPOPT's start of the dual variables (``lam_g0``, ``lam_x0``) from ``source``'s multipliers
+    (``source.lam_g``, ``source.lam_x``: a pitch NLP of the same chain, mesh and scales, e.g.
+    with the bounds at the nodes only).
+
+    Parameters
+    ----------
+    source : PitchResult
+    n_g : int
+        The collocation rows (``source`` has them first, and at most ``n_rows`` rows in all).
+    n_rows : int
+        This NLP's rows: those beyond ``source``'s start at 0.
+    lbx, ubx : ndarray
+        This NLP's variable bounds: the multipliers of the unbounded variables start at 0.
+    """
+    lam_g, lam_x = getattr(source, "lam_g", None), getattr(source, "lam_x", None)
+    if lam_g is None or lam_x is None:
+        raise FieldError("multipliers", "multipliers must be a PitchResult with lam_g and lam_x "
+                         "(the result of SpatialPitch.solve)")
+    lam_g, lam_x = np.asarray(lam_g, float).ravel(), np.asarray(lam_x, float).ravel()
+    if lam_x.shape != np.shape(lbx) or not (n_g <= lam_g.size <= n_rows):
+        raise FieldError("multipliers", f"multipliers: lam_x must have {np.size(lbx)} entries and lam_g "
+                         f"{n_g} to {n_rows} (the same chain, mesh and degree), got {lam_x.size} and "
+                         f"{lam_g.size}")
+    bounded = np.isfinite(lbx) | np.isfinite(ubx)
+    return {"lam_g0": np.concatenate([lam_g, np.zeros(n_rows - lam_g.size)]),
+            "lam_x0": np.where(bounded, lam_x, 0.0)}
