@@ -23,7 +23,7 @@ class _FakePitch:
         if interior is not None:  # the second stage: the mesh counts once
             _FakePitch.built.append(N)
 
-    def solve(self, prob, guess=None, verify=True, per_interval=20):
+    def solve(self, prob, guess=None, verify=True, per_interval=20, multipliers=None):
         bad = self.N < _FakePitch.verified_from
         check = SimpleNamespace(relative_difference=0.2 if bad else 0.0, release_velocity=40.0,
                                 rom_violation=0.0, rate_violation=0.0)

@@ -63,17 +63,26 @@ DEGREE = 4
 #: Weight of the control smoothing (``SpatialPitch(smoothing=...)``, units of 10 m/s on the
 #: squared jumps of the scaled torques): it removes torque chattering between the bounds.
 SMOOTHING = 1e-3
-#: IPOPT settings of the second stage (the ranges and the rate guard held on the whole
-#: motion, ``interior="bernstein"``, warm-started from the first): the barrier parameter
-#: starts small and decreases monotonically (the warm start is near the optimum), the
-#: start point is pushed little off its bounds, and the solve stops at IPOPT's acceptable
-#: level 1e-4 (its last 250 iterations at 1e-8 move the objective by 1e-4 of itself:
-#: measured, the docs) when 10 consecutive iterates reach it.
 #: IPOPT settings of the first stage: its optimum is only the second stage's warm start, so
 #: it stops at tol 1e-4 (measured: 89 iterations instead of 99 at 1e-8, and the second stage
-#: 66 instead of 73, to an optimum 0.02 % apart, both verified).
+#: 66 instead of 73, to an optimum 0.02 % apart, both verified). The adaptive barrier
+#: parameter (IPOPT's default quality-function oracle) stays: a monotone one from 0.1, or the
+#: probing or LOQO oracles, reach other local optima from the default guess (measured, issue
+#: 20: 54.30, 43.98, 54.34 m/s against 55.46 m/s collocated).
 FIRST_IPOPT = {"tol": 1e-4}
-REFINE_IPOPT = {"mu_strategy": "monotone", "mu_init": 1e-5, "bound_push": 1e-6, "bound_frac": 1e-6,
+#: IPOPT settings of the second stage (the ranges and the rate guard held on the whole
+#: motion, ``interior="bernstein"``): warm-started from the first stage's variables *and*
+#: multipliers (``SpatialPitch.solve(multipliers=...)``, ``warm_start_init_point``: the dual
+#: start IPOPT would otherwise compute afresh), the barrier parameter from 1e-6 decreasing
+#: monotonically (the warm start is near the optimum), the start pushed little off its bounds
+#: (primal and dual), and the solve stopped at IPOPT's acceptable level 1e-4 (its last 250
+#: iterations at 1e-8 move the objective by 1e-4 of itself: measured, the docs) when 10
+#: consecutive iterates reach it. Measured (issue 20, one BLAS thread): 31 iterations instead
+#: of 88 (the variables alone, mu from 1e-5), to 55.322 m/s collocated instead of 55.310,
+#: verified.
+REFINE_IPOPT = {"mu_strategy": "monotone", "mu_init": 1e-6, "bound_push": 1e-6, "bound_frac": 1e-6,
+                "warm_start_init_point": "yes", "warm_start_bound_push": 1e-6,
+                "warm_start_mult_bound_push": 1e-6,
                 "acceptable_tol": 1e-4, "acceptable_iter": 10}
 #: Verification of the pitch: the re-simulated release velocity within 1 % of the
 #: collocated one (the planar verification's tolerance, ``VerifyOptions().tol``), the
@@ -112,7 +121,7 @@ def solve_pitch(N: int = DEFAULT_N, problem: PitchProblem | None = None, per_int
     Each mesh is solved in two stages with degree :data:`DEGREE` and smoothing
     :data:`SMOOTHING`: first with the ranges of motion and the rate guard at the nodes only
     (from the default guess, IPOPT settings :data:`FIRST_IPOPT`), then, warm-started from
-    that optimum, with them held on the whole of every state polynomial
+    that optimum (its variables and multipliers), with them held on the whole of every state polynomial
     (``interior="bernstein"``, IPOPT settings :data:`REFINE_IPOPT`): the second stage's
     optimum is the one verified.
 
@@ -145,7 +154,7 @@ def solve_pitch(N: int = DEFAULT_N, problem: PitchProblem | None = None, per_int
                            ipopt=REFINE_IPOPT)
         build += time.perf_counter() - t0
         start = first.solve(prob, verify=False)
-        res = nlp.solve(prob, guess=start.w, per_interval=per_interval)
+        res = nlp.solve(prob, guess=start.w, per_interval=per_interval, multipliers=start)
         ok, why = pitch_status(res)
         meshes.append((n, ok, why))
         if ok or 2 * n > max_N:
