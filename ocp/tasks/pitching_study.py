@@ -76,14 +76,16 @@ FIRST_IPOPT = {"tol": 1e-4}
 #: start IPOPT would otherwise compute afresh), the barrier parameter from 1e-6 decreasing
 #: monotonically (the warm start is near the optimum), the start pushed little off its bounds
 #: (primal and dual), and the solve stopped at IPOPT's acceptable level 1e-4 (its last 250
-#: iterations at 1e-8 move the objective by 1e-4 of itself: measured, the docs) when 10
-#: consecutive iterates reach it. Measured (issue 20, one BLAS thread): 31 iterations instead
+#: iterations at 1e-8 move the objective by 1e-4 of itself: measured, the docs) when 5
+#: consecutive iterates reach it. Measured (issue 20, one BLAS thread): 26 iterations instead
 #: of 88 (the variables alone, mu from 1e-5), to 55.322 m/s collocated instead of 55.310,
-#: verified.
+#: verified (10 consecutive acceptable iterates: 31 iterations, 55.322 m/s; mu from 1e-5 or
+#: 1e-7 with the multipliers: 75 and 165 iterations); the arm-only pitch 36 instead of 47
+#: iterations (it converges to tol), the same optimum.
 REFINE_IPOPT = {"mu_strategy": "monotone", "mu_init": 1e-6, "bound_push": 1e-6, "bound_frac": 1e-6,
                 "warm_start_init_point": "yes", "warm_start_bound_push": 1e-6,
                 "warm_start_mult_bound_push": 1e-6,
-                "acceptable_tol": 1e-4, "acceptable_iter": 10}
+                "acceptable_tol": 1e-4, "acceptable_iter": 5}
 #: Verification of the pitch: the re-simulated release velocity within 1 % of the
 #: collocated one (the planar verification's tolerance, ``VerifyOptions().tol``), the
 #: angles within the ranges of motion to 0.005 rad and the rates within the rate guard to
