@@ -58,6 +58,16 @@ def _rosenbrock(cb):
                       "ipopt.sb": "yes"})
 
 
+@pytest.fixture(autouse=True)
+def sigint_raises():
+    """SIGINT raises KeyboardInterrupt in this process for each test (Python's own handler),
+    whatever the suite was started with (a suite started in the background has SIGINT
+    ignored, and then no signal would reach CasADi at all); restored after the test."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 def test_plain_call_swallows_the_interrupt():
     """The behaviour the wrapper exists for (if CasADi ever raises by itself, this test
     says so and the wrapper can go)."""

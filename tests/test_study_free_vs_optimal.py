@@ -165,7 +165,10 @@ def test_ctrl_c_leaves_results_and_exits_130(tmp_path):
     proc = subprocess.Popen([sys.executable, str(ROOT / "studies" / "free_vs_optimal.py"),
                              "--quick", "--out", str(out)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, cwd=ROOT,
-                            env=dict(os.environ, MPLBACKEND="Agg"))
+                            env=dict(os.environ, MPLBACKEND="Agg"),
+                            # a suite started in the background has SIGINT ignored, which a
+                            # child inherits: give the study the default, as a terminal does
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     # wait until the search has started (the first scenario line), then interrupt
     for line in proc.stdout:
         if "free strike" in line:
