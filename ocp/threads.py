@@ -35,21 +35,21 @@ _state: dict = {"threads": None}
 
 
 def _requested() -> int:
-    raw = os.environ.get("OCP_BLAS_THREADS")
+    source, raw = "OCP_BLAS_THREADS", os.environ.get("OCP_BLAS_THREADS")
     if raw is None:
         for name in THREAD_VARIABLES:
             if os.environ.get(name):
-                raw = os.environ[name]
+                source, raw = name, os.environ[name]
                 break
     if raw is None:
         return 1
     try:
         n = int(raw)
     except ValueError:
-        raise ValueError(f"OCP_BLAS_THREADS (or {'/'.join(THREAD_VARIABLES)}) must be a positive "
-                         f"integer, got {raw!r}: unset it for one thread") from None
+        n = 0
     if n < 1:
-        raise ValueError(f"OCP_BLAS_THREADS must be a positive integer, got {n}: unset it for one thread")
+        raise ValueError(f"the environment variable {source} must be a positive integer (the threads of "
+                         f"the linear algebra), got {raw!r}: unset it for one thread")
     return n
 
 

@@ -75,6 +75,15 @@ def test_a_peak_rate_at_the_rate_guard_is_said_to_be_set_by_it(tmp_path):
     ir = next(ln for ln in lines if ln.startswith("* peak_shoulder_internal_rotation_velocity:"))
     el = next(ln for ln in lines if ln.startswith("* peak_elbow_extension_velocity:"))
     assert "rate guard" in ir and "rate guard" not in el
+    assert "the guard, not the model, sets it" in ir
+    # far above the guard (an unverified optimum whose re-simulation left it): not "set by it"
+    table.loc[i, "model_pitch"] = 192.6
+    write_report(tmp_path / "r2.md", table, run, SimpleNamespace(status="verified", message="verified"),
+                 (True, "verified"), {"planar_N": 24, "planar_max_N": 120}, quick=False,
+                 arm=run, arm_status=(True, "verified"))
+    ir = next(ln for ln in (tmp_path / "r2.md").read_text().splitlines()
+              if ln.startswith("* peak_shoulder_internal_rotation_velocity:"))
+    assert "above the 100 rad/s rate guard" in ir and "sets it" not in ir
 
 
 def test_speeds_and_rates_beyond_the_fastest_pitch_are_labelled_non_physical():
@@ -111,3 +120,4 @@ def test_the_muscle_driven_pitch_is_labelled_by_its_own_column():
     lines = physical_lines(comparison_table({"ball_speed": 1.01 * fastest}, {}, None, {"ball_speed": 20.0}))
     assert [ln.split(":")[0] for ln in lines] == ["* Pitch", "* Muscle-driven pitch"]
     assert "NON-PHYSICAL" in lines[0] and "NON-PHYSICAL" not in lines[1]
+    assert "only the upper side is checked" in lines[1]  # a slow model is not called "within" the data

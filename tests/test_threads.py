@@ -64,5 +64,11 @@ def test_bad_thread_setting_names_the_variable():
     out = subprocess.run([sys.executable, "-c", "import ocp"], env=env, capture_output=True, text=True)
     assert out.returncode != 0
     assert "OCP_BLAS_THREADS" in out.stderr and "positive integer" in out.stderr
+    # a variable set for other tools is named as itself
+    env = {k: v for k, v in os.environ.items() if k not in ("OCP_BLAS_THREADS", "OPENBLAS_NUM_THREADS")}
+    env["OMP_NUM_THREADS"] = "0"
+    out = subprocess.run([sys.executable, "-c", "import ocp"], env=env, capture_output=True, text=True)
+    assert out.returncode != 0 and "OMP_NUM_THREADS must be" in out.stderr
+    assert "OCP_BLAS_THREADS must" not in out.stderr
     with pytest.raises(ValueError, match="at least 1"):
         limit_threads(0)

@@ -176,7 +176,9 @@ def perturbed_guess(pitch: SpatialPitch, prob: PitchProblem, rng, sigma: float =
 def solve_muscle_pitch(N: int = DEFAULT_N, problem: PitchProblem | None = None, activation: str | None = None,
                        starts: int = 1, seed: int = MUSCLE_SEED, sigma: float = RELEASE_SIGMA,
                        per_interval: int = 20, log=None, **options) -> MuscleRun:
-    """Solve the muscle-driven pitch from ``starts`` seeded starts and return the best verified.
+    """Solve the muscle-driven pitch from ``starts`` seeded starts and return the best verified
+    one; when no start verifies, the fastest, with ``verified`` False (check it: the result's
+    ``success`` is IPOPT's convergence only).
 
     Parameters
     ----------

@@ -44,7 +44,9 @@ def physical_lines(table) -> list[str]:
         over = beyond_data(table, col)
         lines.append(f"* {name}: " + ("**NON-PHYSICAL**: beyond the fastest of the 411 measured pitches in "
                                       + "; ".join(over) if over else
-                                      "within the measured pitches' speeds and peak rates") + ".")
+                                      "not beyond the fastest of the measured pitches in any speed or peak "
+                                      "rate (only the upper side is checked: slower than every pitch is "
+                                      "possible; the verification is a separate line)") + ".")
     return lines
 
 
@@ -82,9 +84,13 @@ def _verdict(r, col, rate_limit=np.inf) -> str | None:
     if np.isfinite(hi_max) and m > hi_max:
         where += (f", beyond the largest of the measured pitches ({fmt(hi_max)}"
                   + (": non-physical)" if r["unit"] in PHYSICAL_UNITS else ")"))
-    at_guard = r["unit"] == "rad/s" and m >= GUARD_FRACTION * rate_limit
+    at_guard = r["unit"] == "rad/s" and GUARD_FRACTION * rate_limit <= m <= rate_limit / GUARD_FRACTION
+    over_guard = r["unit"] == "rad/s" and m > rate_limit / GUARD_FRACTION
     guard = (f" (at the {fmt(rate_limit)} rad/s rate guard of the problem, a bound chosen for the "
-             "collocation, not measured: the guard, not the model, sets it)" if at_guard else "")
+             "collocation, not measured: the guard, not the model, sets it)" if at_guard else
+             f" (above the {fmt(rate_limit)} rad/s rate guard of the problem, which the NLP holds only "
+             "where it bounds the motion: the re-simulation left it, see the verification)"
+             if over_guard else "")
     return (f"{r['quantity']}: {fmt(m)} {r['unit']} against a median of {fmt(med)} ({fmt(lo)}-{fmt(hi)}): "
             f"{where}{ratio}{guard}")
 
@@ -301,7 +307,9 @@ def write_report(path, table, run, planar, status, settings: dict, quick: bool, 
           "(`ocp/tasks/data/pitching_summary.csv`, "
           "the "
           "column `data_column` names its quantity and the source's column). `n/a`: not in the model or not "
-          "in the data. The same numbers are in `comparison.csv`.", ""]
+          "in the data. The same numbers are in `comparison.csv`. `ball_speed` is the ball's speed |v| at "
+          "release, as the data's; the verification lines above quote the velocity along the throwing "
+          "direction (the objective), which is smaller when the ball leaves off that direction.", ""]
     L += comparison_markdown(table) + [""]
     L += [f"## What matches and what does not{label}", ""]
     for _, r in table.iterrows():
@@ -336,7 +344,7 @@ def write_report(path, table, run, planar, status, settings: dict, quick: bool, 
           "* **Torque-driven**: ideal torque sources with no torque-velocity relation and no activation "
           "dynamics: "
           "a torque can be full at any speed, which favours fast distal joints (the muscle-driven pitch, "
-          "its own section above, has a torque-velocity relation and torque-angle curves, but no activation "
+          "its own section below, has a torque-velocity relation and torque-angle curves, but no activation "
           "dynamics).",
           "* **The data's 20 Hz filtering** of the markers lowers measured peak angular velocities (most for "
           "the "
