@@ -110,13 +110,20 @@ def main(argv=None) -> int:
                       help="one arm, few starts, coarse mesh (a smoke test, about a minute)")
     mode.add_argument("--thorough", action="store_true",
                       help="N = 50 and 16 starts on every case, smoothed drive form, warm window "
-                           "re-solves (docs/human_strike.md)")
+                           "re-solves (docs/human_strike.md; about 800 s of CPU: at least 7 min on two "
+                           "free cores)")
     ap.add_argument("--activation", choices=("dynamics", "drive_smoothed"), default=None,
-                    help="form of the muscles' activation dynamics (default: the preset's)")
+                    help="form of the muscles' activation dynamics, the same model either way: "
+                         "'dynamics' (excitations as controls) or 'drive_smoothed' (drives in [0, 1] as "
+                         "controls, fewer IPOPT iterations; docs/activation_drive.md); default: "
+                         "'dynamics', 'drive_smoothed' with --thorough")
     ap.add_argument("--window-start", choices=("cold", "warm"), default=None,
-                    help="start of the active-bounds section's release-window re-solves "
-                         "(default: the preset's)")
-    ap.add_argument("--starts", type=int, default=None, help="multi-start starts per problem")
+                    help="how a strike released at its time bound is re-solved with a wider "
+                         "release window: 'cold' from the default guess, 'warm' from its own "
+                         "optimum (default: 'cold', 'warm' with --thorough)")
+    ap.add_argument("--starts", type=int, default=None,
+                    help="multi-start starts per problem (default: 10 on two segments, 4 on three; "
+                         "16 with --thorough)")
     ap.add_argument("--seed", type=int, default=2026, help="base seed of the multi-starts (>= 0)")
     ap.add_argument("--workers", type=int, default=None,
                     help="parallel processes for the multi-starts (default: all cores)")
