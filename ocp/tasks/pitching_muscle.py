@@ -30,7 +30,7 @@ from ocp.errors import FieldError
 from ocp.spatial.muscle_torque import ACTIVATIONS, MuscleTorque
 from ocp.spatial.pitch import SpatialPitch
 from ocp.spatial.pitch_problem import PitchProblem
-from ocp.tasks.pitching_study import DEFAULT_N, REFINE_IPOPT, pitch_status
+from ocp.tasks.pitching_study import DEFAULT_N, REFINE_IPOPT, pitch_status, solve_stages
 
 __all__ = ["MUSCLE_DEGREE", "MUSCLE_SMOOTHING", "MUSCLE_FIRST_IPOPT", "MUSCLE_SEED", "RELEASE_SIGMA",
            "MuscleStart", "MuscleRun", "MusclePitch", "best_start", "perturbed_guess",
@@ -145,12 +145,13 @@ class MusclePitch:
         self.N = self.nlp.N
 
     def solve(self, prob: PitchProblem, guess=None, per_interval: int = 20):
-        """Both stages from ``guess`` (default: the second NLP's default guess for ``prob``),
-        the second's optimum verified. Returns ``(first, result, wall_s, cpu_s)``."""
+        """Both stages from ``guess`` (default: the second NLP's default guess for ``prob``), as
+        the torque-driven pitch (:func:`~ocp.tasks.pitching_study.solve_stages`: the second from
+        the first's variables and multipliers), the second's optimum verified. Returns ``(first,
+        result, wall_s, cpu_s)``."""
         c0, t0 = time.process_time(), time.perf_counter()
         w0 = self.nlp.default_guess(prob) if guess is None else guess
-        first = self.first.solve(prob, guess=w0, verify=False)
-        res = self.nlp.solve(prob, guess=first.w, per_interval=per_interval)
+        first, res = solve_stages(self.first, self.nlp, prob, guess=w0, per_interval=per_interval)
         return first, res, time.perf_counter() - t0, time.process_time() - c0
 
 

@@ -45,7 +45,7 @@ from ocp.tasks.pitching_data import LICENCE, RESTRICTION, load_summary
 
 __all__ = ["DEFAULT_N", "QUICK_N", "MAX_N", "PLANAR_N", "PLANAR_QUICK_N", "REL_TOL", "ROM_TOL", "RATE_TOL",
            "DATA_SOURCE", "LICENCE_LINE", "DEGREE", "SMOOTHING", "FIRST_IPOPT", "REFINE_IPOPT", "PitchRun",
-           "solve_pitch", "pitch_status", "solve_planar",
+           "solve_pitch", "solve_stages", "pitch_status", "solve_planar",
            "pitch_quantities", "planar_quantities", "comparison_table", "ROWS", "fixed_trunk_chain",
            "arm_only_problem", "ARM_FROM", "release_posture", "AT_BOUND_RAD"]
 
@@ -156,13 +156,38 @@ def solve_pitch(N: int = DEFAULT_N, problem: PitchProblem | None = None, per_int
         nlp = SpatialPitch(prob.chain, N=n, degree=DEGREE, smoothing=SMOOTHING, interior="bernstein",
                            ipopt=REFINE_IPOPT)
         build += time.perf_counter() - t0
-        start = first.solve(prob, verify=False)
-        res = nlp.solve(prob, guess=start.w, per_interval=per_interval, multipliers=start)
+        start, res = solve_stages(first, nlp, prob, per_interval=per_interval)
         ok, why = pitch_status(res)
         meshes.append((n, ok, why))
         if ok or 2 * n > max_N:
             return PitchRun(res, prob, n, build, nlp.n_w, nlp.n_g + nlp.n_interior, tuple(meshes), start)
         n *= 2
+
+
+def solve_stages(first: SpatialPitch, nlp: SpatialPitch, prob: PitchProblem, guess=None,
+                 per_interval: int = 20):
+    """The study's two stages on one mesh: ``first`` (the bounds at the nodes) from ``guess``
+    (default: its default guess), then ``nlp`` (the bounds on the
+    whole polynomials) from the first's variables and multipliers (``REFINE_IPOPT`` is tuned for
+    that dual warm start), verified.
+
+    Parameters
+    ----------
+    first, nlp : SpatialPitch
+        The two NLPs, of the same chain, mesh, degree and torque model.
+    prob : PitchProblem
+    guess : array_like, optional
+        The first stage's start (the NLPs' variables, unscaled).
+    per_interval : int
+        Output points per interval of the second stage's re-simulation.
+
+    Returns
+    -------
+    (PitchResult, PitchResult)
+        The first stage's optimum (unverified) and the second's (verified).
+    """
+    start = first.solve(prob, guess=guess, verify=False)
+    return start, nlp.solve(prob, guess=start.w, per_interval=per_interval, multipliers=start)
 
 
 def pitch_status(result) -> tuple[bool, str]:
